@@ -1,0 +1,68 @@
+cmake_minimum_required(VERSION 3.25)
+project(vfkit VERSION 0.1.0 LANGUAGES CXX)
+
+# Release unless told otherwise: the controller is measured, and Debug Eigen is 50x slower.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(VFKIT_WERROR "Treat compiler warnings as errors" OFF)
+option(VFKIT_BUILD_TESTS "Build the test suite" ON)
+option(VFKIT_BUILD_BENCHMARKS "Build Google Benchmark programs" ON)
+option(VFKIT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+include(GNUInstallDirs)
+# One layout for the build tree and the install prefix: bin/vfkit finds its plugins in
+# ../lib/vfkit/plugins relative to itself.
+set(VFKIT_PLUGIN_SUBDIR "${CMAKE_INSTALL_LIBDIR}/vfkit/plugins")
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+set(CMAKE_BUILD_RPATH_USE_ORIGIN ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(VFKIT_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(VFKIT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED COMPONENTS filesystem)
+find_package(nlohmann_json 3.2 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(Threads REQUIRED)
+
+if(VFKIT_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+endif()
+
+include(core/cmake/vfkit_add_plugin.cmake)
+
+add_subdirectory(core)
+
+# Every folder under plugins/, solvers/ and robots/ with a CMakeLists.txt is one plugin.
+foreach(kind_dir plugins solvers robots)
+  file(GLOB plugin_dirs LIST_DIRECTORIES true "${PROJECT_SOURCE_DIR}/${kind_dir}/*")
+  list(SORT plugin_dirs)
+  foreach(dir IN LISTS plugin_dirs)
+    if(EXISTS "${dir}/CMakeLists.txt")
+      add_subdirectory("${dir}")
+    endif()
+  endforeach()
+endforeach()
+
+add_subdirectory(tools)
+if(VFKIT_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()

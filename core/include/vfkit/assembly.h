@@ -1,0 +1,119 @@
+#pragma once
+/// @file assembly.h
+/// The fixture assembly: the JSON file that picks the robot, task frames, fixtures (primitive
+/// plugins with weights and constraint forms), solver, user-input mapping and loop period.
+/// docs/fixture-format.md documents every key. Parsing checks the structure and every value
+/// the core owns; plugin parameters are checked when the plugins are created (Controller).
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "vfkit/params.h"
+#include "vfkit/types.h"
+
+namespace vfkit {
+
+/// A plugin and its parameters, as written in the file.
+struct PluginSpec {
+  std::string plugin;
+  Json params;
+  static void describe(ParamSchema<PluginSpec>& s);
+};
+
+/// The robot entry: a plugin, its parameters and the initial configuration.
+struct RobotSpec {
+  std::string plugin;
+  Json params;
+  std::vector<double> q0;  ///< empty: zeros, clamped into the joint limits
+  static void describe(ParamSchema<RobotSpec>& s);
+};
+
+/// A task frame. `link`: fixed on a link at an offset. `closest_point`: on the line (the tool
+/// shaft) fixed on a link, the point closest to `target`, recomputed every cycle.
+struct FrameSpec {
+  std::string name;
+  std::string type = "link";
+  std::string link;
+  Vector3 position = Vector3::Zero();  ///< offset of the frame origin in the link frame (m)
+  Vector3 rpy = Vector3::Zero();       ///< offset rotation, roll-pitch-yaw about x, y, z (rad)
+  Vector3 line_origin = Vector3::Zero();       ///< closest_point: a point of the shaft line, link frame (m)
+  Vector3 line_direction = Vector3::UnitZ();   ///< closest_point: shaft direction, link frame
+  Vector3 target = Vector3::Zero();            ///< closest_point: the point (port) in the base frame (m)
+  std::vector<double> segment;  ///< closest_point: [min, max] along the line from line_origin (m); empty = infinite
+  static void describe(ParamSchema<FrameSpec>& s);
+};
+
+/// How a fixture's constraint is enforced.
+struct ConstraintSpec {
+  std::string form;      ///< "linear" or "nonlinear"; "" = no constraint (objective only)
+  int hyperplanes = 16;  ///< linear form: N faces of the polygon / polyhedron
+  double preferred = 0.0;  ///< radius of the preferred region (no resistance), region units
+  double limit = -1.0;     ///< radius of the forbidden boundary; < preferred in the file = preferred
+  double slack_weight = 0.0;  ///< w_s; required (> 0) when limit > preferred
+  bool soft() const noexcept { return limit > preferred; }
+  static void describe(ParamSchema<ConstraintSpec>& s);
+};
+
+/// One fixture: a primitive on a task frame.
+struct FixtureSpec {
+  std::string name;
+  std::string primitive;
+  std::string frame;
+  double weight = 1.0;  ///< w_i, scales the objective rows
+  Json params;
+  ConstraintSpec constraint;
+  static void describe(ParamSchema<FixtureSpec>& s);
+};
+
+/// Step 1 of the paper: the desired increment of the input frame is
+/// dx_d = [force_gain F; torque_gain T] * period, with F, T the user's wrench in that frame.
+struct InputSpec {
+  std::string frame;           ///< the task frame the user holds (handle); "" = base frame
+  double force_gain = 0.01;    ///< (m/s)/N
+  double torque_gain = 0.1;    ///< (rad/s)/(N m)
+  double max_translation = 1e-3;  ///< bound on |dp_d| per cycle (m)
+  double max_rotation = 1e-2;     ///< bound on |dw_d| per cycle (rad)
+  static void describe(ParamSchema<InputSpec>& s);
+};
+
+/// Bounds on dq.
+struct BoundsSpec {
+  bool joint_limits = true;           ///< keep q + dq within the robot's limits
+  std::vector<double> max_joint_step;  ///< per joint, or one value for all (rad or m per cycle)
+  static void describe(ParamSchema<BoundsSpec>& s);
+};
+
+/// A parsed fixture assembly.
+struct Assembly {
+  std::string name;
+  std::string description;
+  RobotSpec robot;
+  std::vector<FrameSpec> frames;
+  std::vector<FixtureSpec> fixtures;
+  PluginSpec solver;
+  InputSpec input;
+  BoundsSpec bounds;
+  double period = 1e-3;          ///< control period (s)
+  double regularization = 1e-8;  ///< damping lambda ||dq||^2 added to the objective
+  Json scenario;                 ///< the simulated user (vfkit run); checked by the runner
+
+  std::filesystem::path file;      ///< where it was read from (empty for an in-memory document)
+  std::filesystem::path base_dir;  ///< relative paths resolve against this folder
+  static void describe(ParamSchema<Assembly>& s);
+};
+
+/// Reads and checks an assembly file. Throws InputError whose what() names the file and the
+/// JSON path (`port.json: fixtures[1].constraint.limit: ...`).
+Assembly load_assembly(const std::filesystem::path& file);
+
+/// Checks an assembly document already in memory. `label` names it in messages (a file name);
+/// relative paths resolve against `base_dir`.
+Assembly parse_assembly(const Json& document, const std::filesystem::path& base_dir,
+                        const std::string& label);
+
+/// Reads a JSON file. Throws InputError naming the file for a missing file, a directory, an
+/// empty file, invalid UTF-8 or a syntax error (with line and column).
+Json read_json_file(const std::filesystem::path& file);
+
+}  // namespace vfkit

@@ -1,0 +1,89 @@
+#pragma once
+/// @file controller.h
+/// One control cycle, Steps 1-4 of Section III-A of the paper: read q and the user input,
+/// update the task frames, assemble problem (4), solve it, return dq and a status.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "vfkit/assembly.h"
+#include "vfkit/plugin_registry.h"
+#include "vfkit/problem.h"
+#include "vfkit/solver.h"
+#include "vfkit/task_frame.h"
+
+namespace vfkit {
+
+/// Outcome of a cycle. Anything but `ok` means dq = 0 was commanded (hold position).
+enum class CycleStatus {
+  ok,               ///< dq solves the problem and satisfies every hard constraint and bound
+  invalid_input,    ///< q or the user wrench has the wrong size or a non-finite value
+  kinematics_error,  ///< the robot or a task frame gave a non-finite pose or Jacobian
+  primitive_error,  ///< a primitive could not compute its geometry (see culprit)
+  infeasible,       ///< no dq satisfies the hard constraints and bounds
+  solver_failure,   ///< the solver failed, stalled or ran out of iterations or time
+  unsafe_solution,  ///< the solver's dq violates a hard constraint or bound beyond tolerance
+};
+const char* to_string(CycleStatus status) noexcept;
+
+/// Per-fixture report of the last cycle.
+struct FixtureReport {
+  double nominal_error = 0.0;  ///< Table I's nominal error at q (region units)
+  double error_after = 0.0;    ///< ||e|| (or e) on the linearised state after dq
+  double constraint = 0.0;     ///< constraint value after dq minus the limit level (<= 0 holds)
+  double slack = 0.0;          ///< largest slack used (region units, squared for nonlinear)
+  double objective = 0.0;      ///< w_i ||rows dx - target||^2 after dq
+  double slack_cost = 0.0;     ///< w_s^2 ||s||^2
+};
+
+/// Report of one cycle.
+struct CycleResult {
+  CycleStatus status = CycleStatus::invalid_input;
+  SolveInfo solve;
+  int culprit = -1;            ///< index of the fixture at fault, or -1
+  const char* reason = "";     ///< static text saying why (never allocated)
+  double objective = 0.0;      ///< objective of (4) at the commanded dq
+  double violation = 0.0;      ///< worst hard-constraint/bound violation of the solver's dq
+};
+
+/// The controller of one fixture assembly. Built once (loads plugins, sizes everything, may
+/// throw InputError); step() is real-time safe: noexcept, no heap allocation, no logging.
+class Controller {
+ public:
+  /// Builds the controller. Throws InputError with the assembly's file and JSON path.
+  Controller(const Assembly& assembly, const PluginRegistry& registry);
+  ~Controller();
+  Controller(const Controller&) = delete;
+  Controller& operator=(const Controller&) = delete;
+
+  /// One cycle. `q` (dof), `wrench_input` ([F; T] in the input frame). Writes dq (dof):
+  /// the command, or zero if the status is not ok.
+  CycleResult step(const Eigen::Ref<const VectorX>& q, const Vector6& wrench_input,
+                   Eigen::Ref<VectorX> dq) noexcept;
+
+  int dof() const noexcept;
+  const Robot& robot() const noexcept;
+  const Assembly& assembly() const noexcept;
+  /// The initial configuration: the assembly's q0 (zeros if absent) within the joint limits.
+  const VectorX& initial_configuration() const noexcept;
+  /// The problem of the last cycle (valid after step()).
+  const Problem& problem() const noexcept;
+  /// The solution x = [dq; s] of the last cycle.
+  const VectorX& solution() const noexcept;
+  const std::vector<FixtureReport>& fixture_reports() const noexcept;
+  /// The state of task frame `index` (assembly order) after the last step.
+  const FrameState& frame_state(int index) const noexcept;
+  int frame_index(const std::string& name) const;
+  /// The solver, to benchmark or reset it.
+  Solver& solver() noexcept;
+  /// Forgets the warm start (the next cycle solves cold).
+  void reset() noexcept;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace vfkit
