@@ -1,0 +1,474 @@
+// Tests of the sqp solver plugin (NLopt SLSQP), loaded through the real plugin loader.
+// Truth comes from closed-form projections, a 1-D oracle for the soft ball, an independent
+// KKT check (tests/support/nlp_problems.h) and the ipopt plugin on random problems.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+
+#include "allocation_counter.h"
+#include "nlp_problems.h"
+#include "vfkit/plugin_registry.h"
+
+namespace vfkit {
+namespace {
+
+using testing::Ball;
+using testing::BallConstraints;
+using testing::check_kkt;
+using testing::project_on_ball;
+using testing::projection_problem;
+
+// The default time cap (1 ms) is a real-time fail-safe; on this shared test machine the
+// accuracy tests get a generous one unless they set their own.
+PluginPtr<Solver> make_solver(const PluginRegistry& registry, Json params = Json::object(),
+                              const char* name = "sqp") {
+  if (!params.contains("max_time")) params["max_time"] = 1.0;
+  return registry.create_solver(name, params, {});
+}
+
+VectorX random_vector(std::mt19937& rng, int n, double scale) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  VectorX v(n);
+  for (int i = 0; i < n; ++i) v[i] = scale * u(rng);
+  return v;
+}
+
+TEST(Sqp, LoadsThroughTheRegistryAndHandlesNonlinearRows) {
+  PluginRegistry registry;
+  const PluginInfo& info = registry.find(PluginKind::solver, "sqp");
+  EXPECT_EQ(info.name, "sqp");
+  auto solver = make_solver(registry);
+  EXPECT_TRUE(solver->supports_nonlinear());
+  EXPECT_NO_THROW(solver->configure({3, 1, 2, 4}));
+}
+
+TEST(Sqp, RejectsBadParametersWithTheirPath) {
+  PluginRegistry registry;
+  try {
+    make_solver(registry, {{"tolerance", -1.0}});
+    FAIL() << "a negative tolerance was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.path(), "tolerance");
+    EXPECT_NE(std::string(e.what()).find("-1"), std::string::npos) << e.what();
+  }
+  try {
+    make_solver(registry, {{"preconditioning", "qr"}});
+    FAIL() << "an unknown preconditioning was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.path(), "preconditioning");
+    EXPECT_NE(std::string(e.what()).find("cholesky"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(make_solver(registry, {{"max_iteration", 3}}), InputError);  // typo
+}
+
+class SqpModes : public ::testing::TestWithParam<const char*> {};
+
+// min 0.5 |x - p|^2 s.t. 0.5 |x - c|^2 <= 0.5 r^2: the answer is the projection on the ball.
+// Without the Cholesky change of variables SLSQP's quasi-Newton matrix starts far from the
+// Lagrangian's Hessian and converges only linearly: those modes are held to 1e-7.
+TEST_P(SqpModes, ProjectsOntoABallAtUnitAndRadianScale) {
+  PluginRegistry registry;
+  const bool cholesky = std::string(GetParam()) == "cholesky";
+  const double accuracy = cholesky ? 1e-8 : 1e-7;
+  auto solver = make_solver(
+      registry, {{"preconditioning", GetParam()}, {"kkt_tolerance", cholesky ? 1e-8 : 1e-7}});
+  std::mt19937 rng(7);
+  for (double scale : {1.0, 1e-3}) {
+    for (int trial = 0; trial < 20; ++trial) {
+      const int n = 2 + trial % 6;
+      const VectorX center = random_vector(rng, n, scale);
+      const double radius = scale * (0.2 + 0.5 * std::abs(random_vector(rng, 1, 1.0)[0]));
+      const VectorX p = random_vector(rng, n, 3.0 * scale);
+      BallConstraints balls({{center, radius}});
+      Problem problem = projection_problem(p, 0, 0, 1);
+      problem.nonlinear = &balls;
+      solver->configure(problem.shape);
+      VectorX x = VectorX::Zero(n);
+      const SolveInfo info = solver->solve(problem, x);
+      const VectorX expected = project_on_ball(p, center, radius);
+      ASSERT_EQ(info.status, SolverStatus::optimal) << "scale " << scale << " trial " << trial;
+      EXPECT_LE((x - expected).norm(), accuracy * scale) << "scale " << scale << " trial " << trial;
+      const auto kkt = check_kkt(problem, x);
+      EXPECT_LE(kkt.stationarity, 1e-6);
+      EXPECT_GE(kkt.min_multiplier, -1e-8);
+      EXPECT_LE(kkt.violation, 1e-8);
+      EXPECT_GT(info.iterations, 0);
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Preconditioning, SqpModes,
+                         ::testing::Values("cholesky", "diagonal", "none"));
+
+TEST(Sqp, InteriorOptimumLeavesTheBallInactive) {
+  PluginRegistry registry;
+  auto solver = make_solver(registry);
+  const VectorX center = VectorX::Zero(3);
+  const VectorX p = (VectorX(3) << 0.1, -0.2, 0.3).finished();
+  BallConstraints balls({{center, 1.0}});
+  Problem problem = projection_problem(p, 0, 0, 1);
+  problem.nonlinear = &balls;
+  solver->configure(problem.shape);
+  VectorX x = VectorX::Zero(3);
+  const SolveInfo info = solver->solve(problem, x);
+  ASSERT_EQ(info.status, SolverStatus::optimal);
+  EXPECT_LE((x - p).norm(), 1e-9);
+  EXPECT_LE(info.kkt_residual, 1e-9);
+}
+
+/// Candidates for the projection of p on {ball 1} and {ball 2}: p, each ball's projection, and
+/// the closest point of the circle where the two spheres meet; the answer is the feasible
+/// candidate nearest to p (the projection on a convex set lies on one of these faces).
+VectorX project_on_two_balls(const VectorX& p, const Ball& a, const Ball& b) {
+  auto inside = [](const VectorX& x, const Ball& ball) {
+    return (x - ball.center).norm() <= ball.radius * (1.0 + 1e-12);
+  };
+  std::vector<VectorX> candidates = {p, project_on_ball(p, a.center, a.radius),
+                                     project_on_ball(p, b.center, b.radius)};
+  const VectorX axis = b.center - a.center;
+  const double d = axis.norm();
+  const VectorX u = axis / d;
+  const double t = (d * d + a.radius * a.radius - b.radius * b.radius) / (2.0 * d);
+  const double rho2 = a.radius * a.radius - t * t;
+  if (rho2 > 0.0) {
+    const VectorX m = a.center + t * u;
+    VectorX w = p - m;
+    w -= w.dot(u) * u;
+    if (w.norm() > 0.0) candidates.push_back(m + std::sqrt(rho2) * w / w.norm());
+  }
+  VectorX best;
+  double best_distance = std::numeric_limits<double>::infinity();
+  for (const VectorX& c : candidates) {
+    if (inside(c, a) && inside(c, b) && (c - p).norm() < best_distance) {
+      best = c;
+      best_distance = (c - p).norm();
+    }
+  }
+  return best;
+}
+
+TEST(Sqp, ProjectsOntoTheIntersectionOfTwoBalls) {
+  PluginRegistry registry;
+  auto solver = make_solver(registry);
+  std::mt19937 rng(11);
+  int on_circle = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const double scale = trial % 2 == 0 ? 1.0 : 1e-3;
+    const int n = 2 + trial % 3;
+    Ball a{random_vector(rng, n, 0.5 * scale), 0.8 * scale};
+    Ball b{a.center + random_vector(rng, n, 0.6 * scale), 0.7 * scale};
+    const VectorX p = random_vector(rng, n, 2.0 * scale);
+    BallConstraints balls({a, b});
+    Problem problem = projection_problem(p, 0, 0, 2);
+    problem.nonlinear = &balls;
+    solver->configure(problem.shape);
+    VectorX x = VectorX::Zero(n);
+    const SolveInfo info = solver->solve(problem, x);
+    const VectorX expected = project_on_two_balls(p, a, b);
+    ASSERT_EQ(expected.size(), n) << "test set-up: the balls must intersect";
+    if (std::abs((expected - a.center).norm() - a.radius) < 1e-9 * scale &&
+        std::abs((expected - b.center).norm() - b.radius) < 1e-9 * scale) {
+      ++on_circle;
+    }
+    ASSERT_EQ(info.status, SolverStatus::optimal) << trial;
+    EXPECT_LE((x - expected).norm(), 1e-8 * scale) << trial;
+    const auto kkt = check_kkt(problem, x);
+    EXPECT_LE(kkt.stationarity, 1e-6) << trial;
+    EXPECT_GE(kkt.min_multiplier, -1e-8) << trial;
+  }
+  EXPECT_GE(on_circle, 3) << "the set must exercise answers with both balls active";
+}
+
+// Ball |x| <= 1 with the row x0 <= 0.5 and the bound x1 <= 0.8 in 3-D, p chosen so that the
+// answer sits on the corner of ball and row: (0.5, sqrt(0.75), 0) when x1 is free enough, and
+// on the corner of ball and bound for another p.
+TEST(Sqp, HandlesABallTogetherWithLinearRowsAndBounds) {
+  PluginRegistry registry;
+  auto solver = make_solver(registry);
+  for (double scale : {1.0, 1e-3}) {
+    BallConstraints balls({{VectorX::Zero(3), scale}});
+    {
+      Problem problem =
+          projection_problem((VectorX(3) << 3.0, 1.0, 0.0).finished() * scale, 0, 1, 1);
+      problem.nonlinear = &balls;
+      problem.A(0, 0) = 1.0;
+      problem.ubA[0] = 0.5 * scale;
+      problem.ub[1] = 0.95 * scale;
+      solver->configure(problem.shape);
+      VectorX x = VectorX::Zero(3);
+      const SolveInfo info = solver->solve(problem, x);
+      ASSERT_EQ(info.status, SolverStatus::optimal);
+      const VectorX expected = (VectorX(3) << 0.5, std::sqrt(0.75), 0.0).finished() * scale;
+      EXPECT_LE((x - expected).norm(), 1e-8 * scale) << x.transpose();
+      const auto kkt = check_kkt(problem, x);
+      EXPECT_LE(kkt.stationarity, 1e-6);
+      EXPECT_EQ(kkt.active, 2);
+    }
+    {
+      Problem problem =
+          projection_problem((VectorX(3) << 1.0, 3.0, 0.0).finished() * scale, 0, 1, 1);
+      problem.nonlinear = &balls;
+      problem.A(0, 0) = 1.0;
+      problem.ubA[0] = 0.9 * scale;
+      problem.ub[1] = 0.6 * scale;
+      problem.lb[2] = 0.0;
+      solver->configure(problem.shape);
+      VectorX x = VectorX::Zero(3);
+      const SolveInfo info = solver->solve(problem, x);
+      ASSERT_EQ(info.status, SolverStatus::optimal);
+      const VectorX expected = (VectorX(3) << 0.8, 0.6, 0.0).finished() * scale;
+      EXPECT_LE((x - expected).norm(), 1e-8 * scale) << x.transpose();
+      const auto kkt = check_kkt(problem, x);
+      EXPECT_LE(kkt.stationarity, 1e-6);
+      EXPECT_GE(kkt.min_multiplier, -1e-8);
+    }
+  }
+}
+
+// Soft ball: min 0.5 |x - p|^2 + 0.5 w s^2 s.t. 0.5 |x - c|^2 <= 0.5 r^2 + s, 0 <= s <= s_max.
+// By symmetry x = c + t u on the ray to p; t solves the 1-D problem
+// min 0.5 (d - t)^2 + 0.5 w (0.5 (t^2 - r^2))^2 over r <= t <= sqrt(r^2 + 2 s_max).
+double soft_ball_radius(double d, double r, double w, double s_max) {
+  const double t_max = std::sqrt(r * r + 2.0 * s_max);
+  auto derivative = [&](double t) { return -(d - t) + w * 0.5 * (t * t - r * r) * t; };
+  double lo = r, hi = std::min(d, t_max);
+  if (d <= r) return d;
+  if (derivative(hi) <= 0.0) return hi;
+  for (int k = 0; k < 200; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (derivative(mid) > 0.0 ? hi : lo) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+TEST(Sqp, SolvesTheSoftBallToItsOneDimensionalOracle) {
+  PluginRegistry registry;
+  auto solver = make_solver(registry);
+  std::mt19937 rng(3);
+  for (double scale : {1.0, 1e-3}) {
+    for (int trial = 0; trial < 12; ++trial) {
+      const int n = 3;
+      const VectorX center = random_vector(rng, n, scale);
+      const double r = 0.5 * scale;
+      const VectorX p = center + random_vector(rng, n, 2.0 * scale);
+      // Slack in units of r^2: weight and cap scale accordingly.
+      const double w = (trial % 3 == 0 ? 1.0 : 10.0) / (scale * scale);
+      const double s_max = (trial % 4 == 0 ? 0.05 : 1.0) * scale * scale;
+      BallConstraints balls({{center, r, n, -1.0}});
+      Problem problem = projection_problem(p, 1, 0, 1);
+      problem.nonlinear = &balls;
+      problem.H(n, n) = w;
+      problem.lb[n] = 0.0;
+      problem.ub[n] = s_max;
+      problem.slacks[0] = {0, true};
+      solver->configure(problem.shape);
+      VectorX x = VectorX::Zero(n + 1);
+      const SolveInfo info = solver->solve(problem, x);
+      ASSERT_EQ(info.status, SolverStatus::optimal) << trial;
+      const double d = (p - center).norm();
+      const double t = soft_ball_radius(d, r, w, s_max);
+      const VectorX expected = center + t * (p - center) / d;
+      EXPECT_LE((x.head(n) - expected).norm(), 1e-8 * scale) << scale << " " << trial;
+      EXPECT_NEAR(x[n], std::clamp(0.5 * (t * t - r * r), 0.0, s_max), 1e-8 * scale * scale);
+      const auto kkt = check_kkt(problem, x);
+      EXPECT_LE(kkt.stationarity, 1e-6);
+      EXPECT_GE(kkt.min_multiplier, -1e-8);
+    }
+  }
+}
+
+TEST(Sqp, ReportsTwoDisjointHardBallsInfeasible) {
+  PluginRegistry registry;
+  auto solver = make_solver(registry);
+  for (double scale : {1.0, 1e-3}) {
+    const VectorX a = (VectorX(2) << -1.0, 0.0).finished() * scale;
+    const VectorX b = (VectorX(2) << 1.0, 0.0).finished() * scale;
+    BallConstraints balls({{a, 0.5 * scale}, {b, 0.5 * scale}});
+    Problem problem = projection_problem((VectorX(2) << 0.1, 0.3).finished() * scale, 0, 0, 2);
+    problem.nonlinear = &balls;
+    solver->configure(problem.shape);
+    VectorX x = VectorX::Zero(2);
+    const SolveInfo info = solver->solve(problem, x);
+    EXPECT_EQ(info.status, SolverStatus::infeasible) << to_string(info.status);
+    EXPECT_TRUE(x.allFinite());
+  }
+}
+
+TEST(Sqp, ReportsAZeroRowThatExcludesZeroInfeasible) {
+  PluginRegistry registry;
+  auto solver = make_solver(registry);
+  Problem problem = projection_problem(VectorX::Ones(2), 0, 1, 0);
+  problem.lbA[0] = 1.0;  // 0 * x >= 1
+  solver->configure(problem.shape);
+  VectorX x = VectorX::Zero(2);
+  EXPECT_EQ(solver->solve(problem, x).status, SolverStatus::infeasible);
+}
+
+// A linear-only QP: projection on {x : a_k' x <= b_k} with bounds; checked by KKT and, for
+// the two-row case, by the closed form of the projection on the corner.
+TEST(Sqp, SolvesLinearOnlyQps) {
+  PluginRegistry registry;
+  auto solver = make_solver(registry);
+  for (double scale : {1.0, 1e-3}) {
+    Problem problem = projection_problem((VectorX(3) << 2.0, 2.0, 0.5).finished() * scale, 0, 2, 0);
+    problem.A.row(0) << 1.0, 1.0, 0.0;  // x0 + x1 <= 1
+    problem.ubA[0] = scale;
+    problem.A.row(1) << 1.0, -1.0, 0.0;  // -0.5 <= x0 - x1 <= 0.5 (inactive: p symmetric)
+    problem.lbA[1] = -0.5 * scale;
+    problem.ubA[1] = 0.5 * scale;
+    problem.ub[2] = 0.25 * scale;  // bound active
+    solver->configure(problem.shape);
+    VectorX x = VectorX::Zero(3);
+    const SolveInfo info = solver->solve(problem, x);
+    ASSERT_EQ(info.status, SolverStatus::optimal);
+    const VectorX expected = (VectorX(3) << 0.5, 0.5, 0.25).finished() * scale;
+    EXPECT_LE((x - expected).norm(), 1e-9 * scale) << x.transpose();
+    // Equality rows: x0 - x1 = 0.2 replaces the range row.
+    problem.lbA[1] = problem.ubA[1] = 0.2 * scale;
+    x.setZero();
+    ASSERT_EQ(solver->solve(problem, x).status, SolverStatus::optimal);
+    const VectorX expected_eq = (VectorX(3) << 0.6, 0.4, 0.25).finished() * scale;
+    EXPECT_LE((x - expected_eq).norm(), 1e-9 * scale) << x.transpose();
+    const auto kkt = check_kkt(problem, x);
+    EXPECT_LE(kkt.stationarity, 1e-6);
+    EXPECT_LE(kkt.violation, 1e-8);
+  }
+}
+
+// A random strictly convex objective (H = M'M + I) with a ball, rows and bounds: KKT at the
+// returned point with independently computed multipliers.
+struct RandomProblem {
+  Problem problem;
+  std::unique_ptr<BallConstraints> balls;
+};
+
+RandomProblem random_problem(std::mt19937& rng, int n, double scale) {
+  RandomProblem out;
+  const MatrixX M = MatrixX::NullaryExpr(n, n, [&] { return random_vector(rng, 1, 1.0)[0]; });
+  Ball ball{random_vector(rng, n, 0.3 * scale), 0.6 * scale};
+  out.balls = std::make_unique<BallConstraints>(std::vector<Ball>{ball});
+  Problem& p = out.problem;
+  p = projection_problem(VectorX::Zero(n), 0, 2, 1);
+  p.H = M.transpose() * M + MatrixX::Identity(n, n);
+  p.g = random_vector(rng, n, 2.0 * scale);
+  p.A = MatrixX::NullaryExpr(2, n, [&] { return random_vector(rng, 1, 1.0)[0]; });
+  // Rows through points inside the ball so the feasible set is never empty.
+  for (int r = 0; r < 2; ++r) p.ubA[r] = p.A.row(r).dot(ball.center) + 0.2 * scale;
+  p.lbA[1] = p.A.row(1).dot(ball.center) - 0.3 * scale;
+  for (int i = 0; i < n; ++i) {
+    p.lb[i] = ball.center[i] - 0.4 * scale;
+    p.ub[i] = ball.center[i] + 0.45 * scale;
+  }
+  p.nonlinear = out.balls.get();
+  return out;
+}
+
+TEST(Sqp, SatisfiesKktOnRandomMixedProblems) {
+  PluginRegistry registry;
+  auto solver = make_solver(registry);
+  std::mt19937 rng(5);
+  int active_total = 0;
+  for (double scale : {1.0, 1e-3}) {
+    for (int trial = 0; trial < 25; ++trial) {
+      const int n = 2 + trial % 7;
+      RandomProblem rp = random_problem(rng, n, scale);
+      solver->configure(rp.problem.shape);
+      VectorX x = VectorX::Zero(n);
+      const SolveInfo info = solver->solve(rp.problem, x);
+      ASSERT_EQ(info.status, SolverStatus::optimal) << scale << " " << trial;
+      const auto kkt = check_kkt(rp.problem, x, 1e-7);
+      EXPECT_LE(kkt.stationarity, 1e-6) << scale << " " << trial;
+      EXPECT_GE(kkt.min_multiplier, -1e-6) << scale << " " << trial;
+      EXPECT_LE(kkt.complementarity, 1e-7) << scale << " " << trial;
+      EXPECT_LE(kkt.violation, 1e-8) << scale << " " << trial;
+      active_total += kkt.active;
+    }
+  }
+  EXPECT_GE(active_total, 50) << "the random set must have active constraints";
+}
+
+TEST(Sqp, WarmStartFromThePreviousSolutionNeedsFewerIterations) {
+  PluginRegistry registry;
+  auto solver = make_solver(registry);
+  std::mt19937 rng(9);
+  RandomProblem rp = random_problem(rng, 7, 1e-3);
+  solver->configure(rp.problem.shape);
+  VectorX x = VectorX::Zero(7);
+  const SolveInfo cold = solver->solve(rp.problem, x);
+  ASSERT_EQ(cold.status, SolverStatus::optimal);
+  const VectorX solution = x;
+  const SolveInfo warm = solver->solve(rp.problem, x);
+  ASSERT_EQ(warm.status, SolverStatus::optimal);
+  EXPECT_LT(warm.iterations, cold.iterations);
+  EXPECT_LE((x - solution).norm(), 1e-8 * solution.norm());
+  // After reset() the passed x is ignored: the solve is cold again.
+  solver->reset();
+  const SolveInfo again = solver->solve(rp.problem, x);
+  EXPECT_EQ(again.iterations, cold.iterations);
+}
+
+TEST(Sqp, IterationCapFailsSafeWithAFiniteIterate) {
+  PluginRegistry registry;
+  auto solver = make_solver(registry, {{"max_iterations", 1}});
+  std::mt19937 rng(13);
+  RandomProblem rp = random_problem(rng, 7, 1.0);
+  solver->configure(rp.problem.shape);
+  VectorX x = VectorX::Zero(7);
+  const SolveInfo info = solver->solve(rp.problem, x);
+  EXPECT_EQ(info.status, SolverStatus::max_iterations);
+  EXPECT_LE(info.iterations, 1);
+  EXPECT_TRUE(x.allFinite());
+  EXPECT_TRUE((x.array() >= rp.problem.lb.array()).all());
+  EXPECT_TRUE((x.array() <= rp.problem.ub.array()).all());
+}
+
+TEST(Sqp, TimeCapFailsSafe) {
+  PluginRegistry registry;
+  auto solver = make_solver(registry, {{"max_time", 1e-12}});
+  std::mt19937 rng(13);
+  RandomProblem rp = random_problem(rng, 7, 1.0);
+  solver->configure(rp.problem.shape);
+  VectorX x = VectorX::Zero(7);
+  const SolveInfo info = solver->solve(rp.problem, x);
+  EXPECT_EQ(info.status, SolverStatus::max_iterations);
+  EXPECT_TRUE(x.allFinite());
+}
+
+TEST(Sqp, NonFiniteConstraintIsANumericalError) {
+  PluginRegistry registry;
+  auto solver = make_solver(registry);
+  BallConstraints balls({{VectorX::Zero(2), 1.0}});
+  balls.set_failure(true);
+  Problem problem = projection_problem(VectorX::Ones(2), 0, 0, 1);
+  problem.nonlinear = &balls;
+  solver->configure(problem.shape);
+  VectorX x = VectorX::Zero(2);
+  EXPECT_EQ(solver->solve(problem, x).status, SolverStatus::numerical_error);
+}
+
+// NLopt's SLSQP mallocs one work array per nlopt_optimize call (nlopt_slsqp in slsqp.c); the
+// plugin itself allocates nothing after the first solve of a constraint layout.
+TEST(Sqp, AllocatesOnlyNloptsWorkArrayPerSolve) {
+  PluginRegistry registry;
+  auto solver = make_solver(registry);
+  std::mt19937 rng(17);
+  RandomProblem rp = random_problem(rng, 7, 1e-3);
+  solver->configure(rp.problem.shape);
+  VectorX x = VectorX::Zero(7);
+  ASSERT_EQ(solver->solve(rp.problem, x).status, SolverStatus::optimal);
+  solver->reset();
+  std::size_t allocations = 0;
+  {
+    testing::AllocationScope scope;
+    const SolveInfo info = solver->solve(rp.problem, x);
+    allocations = scope.allocations();
+    EXPECT_EQ(info.status, SolverStatus::optimal);
+  }
+  EXPECT_EQ(allocations, 1u);
+}
+
+}  // namespace
+}  // namespace vfkit
