@@ -9,3 +9,14 @@ endif()
 
 vfkit_add_plugin(sqp KIND solver SOURCES sqp.cpp LINK ${vfkit_sqp_nlopt}
                  TEST sqp_test.cpp TEST_LINK vfkit_test_support)
+
+# Microbenchmarks of the nonlinear-form solvers (sqp and ipopt, loaded as plugins).
+if(VFKIT_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(nlp_bench ${PROJECT_SOURCE_DIR}/tests/bench/nlp_bench.cpp)
+  target_link_libraries(nlp_bench PRIVATE vfkit::core benchmark::benchmark)
+  add_dependencies(nlp_bench sqp)
+  if(TARGET ipopt)
+    add_dependencies(nlp_bench ipopt)
+  endif()
+endif()

@@ -19,7 +19,12 @@ using testing::Ball;
 using testing::BallConstraints;
 using testing::check_kkt;
 using testing::project_on_ball;
+using testing::project_on_two_balls;
 using testing::projection_problem;
+using testing::random_problem;
+using testing::random_vector;
+using testing::RandomProblem;
+using testing::soft_ball_radius;
 
 // The default time cap (1 ms) is a real-time fail-safe; on this shared test machine the
 // accuracy tests get a generous one unless they set their own.
@@ -27,13 +32,6 @@ PluginPtr<Solver> make_solver(const PluginRegistry& registry, Json params = Json
                               const char* name = "sqp") {
   if (!params.contains("max_time")) params["max_time"] = 1.0;
   return registry.create_solver(name, params, {});
-}
-
-VectorX random_vector(std::mt19937& rng, int n, double scale) {
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  VectorX v(n);
-  for (int i = 0; i < n; ++i) v[i] = scale * u(rng);
-  return v;
 }
 
 TEST(Sqp, LoadsThroughTheRegistryAndHandlesNonlinearRows) {
@@ -119,37 +117,6 @@ TEST(Sqp, InteriorOptimumLeavesTheBallInactive) {
   EXPECT_LE(info.kkt_residual, 1e-9);
 }
 
-/// Candidates for the projection of p on {ball 1} and {ball 2}: p, each ball's projection, and
-/// the closest point of the circle where the two spheres meet; the answer is the feasible
-/// candidate nearest to p (the projection on a convex set lies on one of these faces).
-VectorX project_on_two_balls(const VectorX& p, const Ball& a, const Ball& b) {
-  auto inside = [](const VectorX& x, const Ball& ball) {
-    return (x - ball.center).norm() <= ball.radius * (1.0 + 1e-12);
-  };
-  std::vector<VectorX> candidates = {p, project_on_ball(p, a.center, a.radius),
-                                     project_on_ball(p, b.center, b.radius)};
-  const VectorX axis = b.center - a.center;
-  const double d = axis.norm();
-  const VectorX u = axis / d;
-  const double t = (d * d + a.radius * a.radius - b.radius * b.radius) / (2.0 * d);
-  const double rho2 = a.radius * a.radius - t * t;
-  if (rho2 > 0.0) {
-    const VectorX m = a.center + t * u;
-    VectorX w = p - m;
-    w -= w.dot(u) * u;
-    if (w.norm() > 0.0) candidates.push_back(m + std::sqrt(rho2) * w / w.norm());
-  }
-  VectorX best;
-  double best_distance = std::numeric_limits<double>::infinity();
-  for (const VectorX& c : candidates) {
-    if (inside(c, a) && inside(c, b) && (c - p).norm() < best_distance) {
-      best = c;
-      best_distance = (c - p).norm();
-    }
-  }
-  return best;
-}
-
 TEST(Sqp, ProjectsOntoTheIntersectionOfTwoBalls) {
   PluginRegistry registry;
   auto solver = make_solver(registry);
@@ -226,22 +193,6 @@ TEST(Sqp, HandlesABallTogetherWithLinearRowsAndBounds) {
       EXPECT_GE(kkt.min_multiplier, -1e-8);
     }
   }
-}
-
-// Soft ball: min 0.5 |x - p|^2 + 0.5 w s^2 s.t. 0.5 |x - c|^2 <= 0.5 r^2 + s, 0 <= s <= s_max.
-// By symmetry x = c + t u on the ray to p; t solves the 1-D problem
-// min 0.5 (d - t)^2 + 0.5 w (0.5 (t^2 - r^2))^2 over r <= t <= sqrt(r^2 + 2 s_max).
-double soft_ball_radius(double d, double r, double w, double s_max) {
-  const double t_max = std::sqrt(r * r + 2.0 * s_max);
-  auto derivative = [&](double t) { return -(d - t) + w * 0.5 * (t * t - r * r) * t; };
-  double lo = r, hi = std::min(d, t_max);
-  if (d <= r) return d;
-  if (derivative(hi) <= 0.0) return hi;
-  for (int k = 0; k < 200; ++k) {
-    const double mid = 0.5 * (lo + hi);
-    (derivative(mid) > 0.0 ? hi : lo) = mid;
-  }
-  return 0.5 * (lo + hi);
 }
 
 TEST(Sqp, SolvesTheSoftBallToItsOneDimensionalOracle) {
@@ -336,34 +287,6 @@ TEST(Sqp, SolvesLinearOnlyQps) {
     EXPECT_LE(kkt.stationarity, 1e-6);
     EXPECT_LE(kkt.violation, 1e-8);
   }
-}
-
-// A random strictly convex objective (H = M'M + I) with a ball, rows and bounds: KKT at the
-// returned point with independently computed multipliers.
-struct RandomProblem {
-  Problem problem;
-  std::unique_ptr<BallConstraints> balls;
-};
-
-RandomProblem random_problem(std::mt19937& rng, int n, double scale) {
-  RandomProblem out;
-  const MatrixX M = MatrixX::NullaryExpr(n, n, [&] { return random_vector(rng, 1, 1.0)[0]; });
-  Ball ball{random_vector(rng, n, 0.3 * scale), 0.6 * scale};
-  out.balls = std::make_unique<BallConstraints>(std::vector<Ball>{ball});
-  Problem& p = out.problem;
-  p = projection_problem(VectorX::Zero(n), 0, 2, 1);
-  p.H = M.transpose() * M + MatrixX::Identity(n, n);
-  p.g = random_vector(rng, n, 2.0 * scale);
-  p.A = MatrixX::NullaryExpr(2, n, [&] { return random_vector(rng, 1, 1.0)[0]; });
-  // Rows through points inside the ball so the feasible set is never empty.
-  for (int r = 0; r < 2; ++r) p.ubA[r] = p.A.row(r).dot(ball.center) + 0.2 * scale;
-  p.lbA[1] = p.A.row(1).dot(ball.center) - 0.3 * scale;
-  for (int i = 0; i < n; ++i) {
-    p.lb[i] = ball.center[i] - 0.4 * scale;
-    p.ub[i] = ball.center[i] + 0.45 * scale;
-  }
-  p.nonlinear = out.balls.get();
-  return out;
 }
 
 TEST(Sqp, SatisfiesKktOnRandomMixedProblems) {
