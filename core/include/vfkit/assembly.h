@@ -37,19 +37,21 @@ struct FrameSpec {
   std::string link;
   Vector3 position = Vector3::Zero();  ///< offset of the frame origin in the link frame (m)
   Vector3 rpy = Vector3::Zero();       ///< offset rotation, roll-pitch-yaw about x, y, z (rad)
-  Vector3 line_origin = Vector3::Zero();       ///< closest_point: a point of the shaft line, link frame (m)
-  Vector3 line_direction = Vector3::UnitZ();   ///< closest_point: shaft direction, link frame
-  Vector3 target = Vector3::Zero();            ///< closest_point: the point (port) in the base frame (m)
-  std::vector<double> segment;  ///< closest_point: [min, max] along the line from line_origin (m); empty = infinite
+  Vector3 line_origin =
+      Vector3::Zero();  ///< closest_point: a point of the shaft line, link frame (m)
+  Vector3 line_direction = Vector3::UnitZ();  ///< closest_point: shaft direction, link frame
+  Vector3 target = Vector3::Zero();  ///< closest_point: the point (port) in the base frame (m)
+  std::vector<double>
+      segment;  ///< closest_point: [min, max] along the line from line_origin (m); empty = infinite
   static void describe(ParamSchema<FrameSpec>& s);
 };
 
 /// How a fixture's constraint is enforced.
 struct ConstraintSpec {
-  std::string form;      ///< "linear" or "nonlinear"; "" = no constraint (objective only)
-  int hyperplanes = 16;  ///< linear form: N faces of the polygon / polyhedron
+  std::string form;        ///< "linear" or "nonlinear"; "" = no constraint (objective only)
+  int hyperplanes = 16;    ///< linear form: N faces of the polygon / polyhedron
   double preferred = 0.0;  ///< radius of the preferred region (no resistance), region units
-  double limit = -1.0;     ///< radius of the forbidden boundary; < preferred in the file = preferred
+  double limit = -1.0;  ///< radius of the forbidden boundary; < preferred in the file = preferred
   double slack_weight = 0.0;  ///< w_s; required (> 0) when limit > preferred
   bool soft() const noexcept { return limit > preferred; }
   static void describe(ParamSchema<ConstraintSpec>& s);
@@ -69,9 +71,9 @@ struct FixtureSpec {
 /// Step 1 of the paper: the desired increment of the input frame is
 /// dx_d = [force_gain F; torque_gain T] * period, with F, T the user's wrench in that frame.
 struct InputSpec {
-  std::string frame;           ///< the task frame the user holds (handle); "" = base frame
-  double force_gain = 0.01;    ///< (m/s)/N
-  double torque_gain = 0.1;    ///< (rad/s)/(N m)
+  std::string frame;              ///< the task frame the user holds (handle); "" = base frame
+  double force_gain = 0.01;       ///< (m/s)/N
+  double torque_gain = 0.1;       ///< (rad/s)/(N m)
   double max_translation = 1e-3;  ///< bound on |dp_d| per cycle (m)
   double max_rotation = 1e-2;     ///< bound on |dw_d| per cycle (rad)
   static void describe(ParamSchema<InputSpec>& s);
@@ -79,7 +81,7 @@ struct InputSpec {
 
 /// Bounds on dq.
 struct BoundsSpec {
-  bool joint_limits = true;           ///< keep q + dq within the robot's limits
+  bool joint_limits = true;            ///< keep q + dq within the robot's limits
   std::vector<double> max_joint_step;  ///< per joint, or one value for all (rad or m per cycle)
   static void describe(ParamSchema<BoundsSpec>& s);
 };

@@ -17,13 +17,13 @@ namespace vfkit {
 
 /// Outcome of a cycle. Anything but `ok` means dq = 0 was commanded (hold position).
 enum class CycleStatus {
-  ok,               ///< dq solves the problem and satisfies every hard constraint and bound
-  invalid_input,    ///< q or the user wrench has the wrong size or a non-finite value
+  ok,                ///< dq solves the problem and satisfies every hard constraint and bound
+  invalid_input,     ///< q or the user wrench has the wrong size or a non-finite value
   kinematics_error,  ///< the robot or a task frame gave a non-finite pose or Jacobian
-  primitive_error,  ///< a primitive could not compute its geometry (see culprit)
-  infeasible,       ///< no dq satisfies the hard constraints and bounds
-  solver_failure,   ///< the solver failed, stalled or ran out of iterations or time
-  unsafe_solution,  ///< the solver's dq violates a hard constraint or bound beyond tolerance
+  primitive_error,   ///< a primitive could not compute its geometry (see culprit)
+  infeasible,        ///< no dq satisfies the hard constraints and bounds
+  solver_failure,    ///< the solver failed, stalled or ran out of iterations or time
+  unsafe_solution,   ///< the solver's dq violates a hard constraint or bound beyond tolerance
 };
 const char* to_string(CycleStatus status) noexcept;
 
@@ -41,10 +41,10 @@ struct FixtureReport {
 struct CycleResult {
   CycleStatus status = CycleStatus::invalid_input;
   SolveInfo solve;
-  int culprit = -1;            ///< index of the fixture at fault, or -1
-  const char* reason = "";     ///< static text saying why (never allocated)
-  double objective = 0.0;      ///< objective of (4) at the commanded dq
-  double violation = 0.0;      ///< worst hard-constraint/bound violation of the solver's dq
+  int culprit = -1;         ///< index of the fixture at fault, or -1
+  const char* reason = "";  ///< static text saying why (never allocated)
+  double objective = 0.0;   ///< objective of (4) at the commanded dq
+  double violation = 0.0;   ///< worst hard-constraint/bound violation of the solver's dq
 };
 
 /// The controller of one fixture assembly. Built once (loads plugins, sizes everything, may

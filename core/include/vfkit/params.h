@@ -54,13 +54,15 @@ const char* to_string(ParamType type) noexcept;
 struct ParamSpec {
   const char* unit = "";         ///< SI unit ("m", "rad", "N", "1" for dimensionless); "" if none.
   const char* description = "";  ///< One sentence; states the frame for geometric quantities.
-  std::optional<double> min;     ///< Lower bound on a number (or each element of an array).
-  std::optional<double> max;     ///< Upper bound on a number (or each element of an array).
-  bool min_exclusive = false;    ///< `min` itself is not allowed.
-  bool max_exclusive = false;    ///< `max` itself is not allowed.
-  bool required = false;         ///< No default: the key must be present.
-  bool nonzero = false;          ///< Vectors: the zero vector is rejected.
-  std::size_t min_items = 0;     ///< Arrays: fewest elements.
+  std::optional<double> min =
+      std::nullopt;  ///< Lower bound on a number (or each element of an array).
+  std::optional<double> max =
+      std::nullopt;                ///< Upper bound on a number (or each element of an array).
+  bool min_exclusive = false;      ///< `min` itself is not allowed.
+  bool max_exclusive = false;      ///< `max` itself is not allowed.
+  bool required = false;           ///< No default: the key must be present.
+  bool nonzero = false;            ///< Vectors: the zero vector is rejected.
+  std::size_t min_items = 0;       ///< Arrays: fewest elements.
   std::size_t max_items = 100000;  ///< Arrays: most elements (guards against hostile files).
 };
 

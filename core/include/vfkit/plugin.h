@@ -49,7 +49,8 @@ struct PluginDescriptor {
 namespace plugin_detail {
 template <class Base, class T, class P>
 Base* create(const Json& params, const ParamContext& context) {
-  static_assert(std::is_base_of_v<Base, T>, "the plugin class must derive from the kind's interface");
+  static_assert(std::is_base_of_v<Base, T>,
+                "the plugin class must derive from the kind's interface");
   static_assert(std::is_constructible_v<T, const P&>,
                 "the plugin class must be constructible from its parameter struct");
   static const ParamSchema<P> schema;
@@ -70,22 +71,22 @@ std::vector<ParamInfo> parameters() {
 #define VFKIT_PLUGIN_VERSION "0.0.0"
 #endif
 
-#define VFKIT_DETAIL_PLUGIN(KIND, BASE, CLASS, PARAMS, SUMMARY)                                  \
-  extern "C" BOOST_SYMBOL_EXPORT const std::uint32_t vfkit_plugin_abi;                           \
-  const std::uint32_t vfkit_plugin_abi = ::vfkit::kAbiVersion;                                   \
-  extern "C" BOOST_SYMBOL_EXPORT const ::vfkit::PluginDescriptor* vfkit_plugin_descriptor();     \
-  const ::vfkit::PluginDescriptor* vfkit_plugin_descriptor() {                                   \
-    static const ::vfkit::PluginDescriptor descriptor = [] {                                     \
-      ::vfkit::PluginDescriptor d{};                                                             \
-      d.kind = ::vfkit::PluginKind::KIND;                                                        \
-      d.name = VFKIT_PLUGIN_NAME;                                                                \
-      d.version = VFKIT_PLUGIN_VERSION;                                                          \
-      d.summary = SUMMARY;                                                                       \
-      d.parameters = &::vfkit::plugin_detail::parameters<PARAMS>;                                \
-      d.create_##KIND = &::vfkit::plugin_detail::create<::vfkit::BASE, CLASS, PARAMS>;           \
-      return d;                                                                                  \
-    }();                                                                                         \
-    return &descriptor;                                                                          \
+#define VFKIT_DETAIL_PLUGIN(KIND, BASE, CLASS, PARAMS, SUMMARY)                              \
+  extern "C" BOOST_SYMBOL_EXPORT const std::uint32_t vfkit_plugin_abi;                       \
+  const std::uint32_t vfkit_plugin_abi = ::vfkit::kAbiVersion;                               \
+  extern "C" BOOST_SYMBOL_EXPORT const ::vfkit::PluginDescriptor* vfkit_plugin_descriptor(); \
+  const ::vfkit::PluginDescriptor* vfkit_plugin_descriptor() {                               \
+    static const ::vfkit::PluginDescriptor descriptor = [] {                                 \
+      ::vfkit::PluginDescriptor d{};                                                         \
+      d.kind = ::vfkit::PluginKind::KIND;                                                    \
+      d.name = VFKIT_PLUGIN_NAME;                                                            \
+      d.version = VFKIT_PLUGIN_VERSION;                                                      \
+      d.summary = SUMMARY;                                                                   \
+      d.parameters = &::vfkit::plugin_detail::parameters<PARAMS>;                            \
+      d.create_##KIND = &::vfkit::plugin_detail::create<::vfkit::BASE, CLASS, PARAMS>;       \
+      return d;                                                                              \
+    }();                                                                                     \
+    return &descriptor;                                                                      \
   }
 
 /// Exports CLASS (derived from vfkit::Robot, constructible from const PARAMS&) as a robot plugin.

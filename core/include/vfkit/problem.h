@@ -49,9 +49,9 @@ struct SlackLink {
 /// cycle without allocating.
 struct Problem {
   ProblemShape shape;
-  MatrixX H;  ///< n x n, symmetric positive semi-definite (definite with regularisation)
-  VectorX g;  ///< n
-  MatrixX A;  ///< m_linear x n
+  MatrixX H;         ///< n x n, symmetric positive semi-definite (definite with regularisation)
+  VectorX g;         ///< n
+  MatrixX A;         ///< m_linear x n
   VectorX lbA, ubA;  ///< m_linear; +-inf (|v| >= kInfinity) for one-sided rows
   VectorX lb, ub;    ///< n; +-inf for free variables
   std::vector<SlackLink> slacks;  ///< n_slack entries, slack k is variable n_dq + k

@@ -23,10 +23,10 @@ bool parse_solver_status(std::string_view text, SolverStatus& status) noexcept;
 /// Report of one solve.
 struct SolveInfo {
   SolverStatus status = SolverStatus::invalid_input;
-  int iterations = 0;         ///< solver-specific: active-set changes, SQP major iterations...
-  double objective = 0.0;     ///< 0.5 x'Hx + g'x at the returned x
+  int iterations = 0;          ///< solver-specific: active-set changes, SQP major iterations...
+  double objective = 0.0;      ///< 0.5 x'Hx + g'x at the returned x
   double solve_time_us = 0.0;  ///< wall time of solve(), microseconds
-  double kkt_residual = 0.0;  ///< infinity norm of the stationarity residual, if computed
+  double kkt_residual = 0.0;   ///< infinity norm of the stationarity residual, if computed
 };
 
 /// A solver plugin.

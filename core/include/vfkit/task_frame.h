@@ -14,7 +14,7 @@ namespace vfkit {
 /// The state of a task frame at the current configuration, in the robot's base frame.
 /// By convention the frame's z axis is the tool direction l_t of the paper.
 struct FrameState {
-  Vector3 p_base = Vector3::Zero();     ///< origin of the frame (m)
+  Vector3 p_base = Vector3::Zero();      ///< origin of the frame (m)
   Matrix3 R_base = Matrix3::Identity();  ///< orientation, columns are the frame's axes
   Jacobian J_base;                       ///< 6 x dof geometric Jacobian of the origin
 

@@ -1,0 +1,43 @@
+#include "vfkit/problem.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace vfkit {
+
+void Problem::resize(const ProblemShape& new_shape) {
+  shape = new_shape;
+  const int n = shape.n();
+  const int m = shape.m_linear;
+  H.setZero(n, n);
+  g.setZero(n);
+  A.setZero(m, n);
+  lbA.setConstant(m, -kInfinity);
+  ubA.setConstant(m, kInfinity);
+  lb.setConstant(n, -kInfinity);
+  ub.setConstant(n, kInfinity);
+  slacks.assign(static_cast<std::size_t>(shape.n_slack), SlackLink{});
+}
+
+double Problem::objective(const Eigen::Ref<const VectorX>& x) const noexcept {
+  // x'Hx without a temporary vector: sum over the upper triangle.
+  double quadratic = 0.0;
+  for (Eigen::Index j = 0; j < H.cols(); ++j) {
+    quadratic += x[j] * (H.col(j).head(j).dot(x.head(j)) * 2.0 + H(j, j) * x[j]);
+  }
+  return 0.5 * quadratic + g.dot(x);
+}
+
+double Problem::linear_violation(const Eigen::Ref<const VectorX>& x) const noexcept {
+  double worst = 0.0;
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    worst = std::max({worst, lb[i] - x[i], x[i] - ub[i]});
+  }
+  for (Eigen::Index r = 0; r < A.rows(); ++r) {
+    const double ax = A.row(r).dot(x);
+    worst = std::max({worst, lbA[r] - ax, ax - ubA[r]});
+  }
+  return worst;
+}
+
+}  // namespace vfkit

@@ -1,0 +1,5 @@
+file(GLOB VFKIT_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/vfkit/*.cpp")
+add_executable(vfkit ${VFKIT_CLI_SOURCES})
+target_link_libraries(vfkit PRIVATE vfkit::core spdlog::spdlog)
+target_compile_definitions(vfkit PRIVATE VFKIT_VERSION="${PROJECT_VERSION}")
+install(TARGETS vfkit RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
