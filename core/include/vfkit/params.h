@@ -237,7 +237,7 @@ class ParamSchema {
     for (const Entry& e : entries_) {
       const bool present = object.is_object() && object.contains(e.info.name);
       if (!present) {
-        if (e.info.required) throw InputError(e.info.name, "required parameter is missing");
+        if (e.info.required) throw InputError(e.info.name, "required key is missing");
         continue;
       }
       e.read(object.at(e.info.name), out, context);

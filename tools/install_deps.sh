@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Installs the Debian packages vfkit builds and tests with, if any is missing. Idempotent and
+# quiet when everything is there. Needs root (or sudo) only when something must be installed.
+set -euo pipefail
+
+packages=(
+  build-essential cmake pkg-config
+  libeigen3-dev libnlopt-cxx-dev libboost-dev libboost-filesystem-dev nlohmann-json3-dev
+  libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev
+  liburdfdom-dev liborocos-kdl-dev coinor-libipopt-dev
+  python3 python3-matplotlib python3-numpy
+)
+# Extra packages a caller needs (e.g. VFKIT_EXTRA_PACKAGES="clang" for the fuzzers).
+if [[ -n "${VFKIT_EXTRA_PACKAGES:-}" ]]; then
+  read -r -a extra <<<"${VFKIT_EXTRA_PACKAGES}"
+  packages+=("${extra[@]}")
+fi
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+[[ ${#missing[@]} -eq 0 ]] && exit 0
+
+echo "vfkit: installing missing packages: ${missing[*]}" >&2
+sudo=()
+if [[ $(id -u) -ne 0 ]]; then
+  command -v sudo >/dev/null || { echo "vfkit: need root or sudo to install: ${missing[*]}" >&2; exit 1; }
+  sudo=(sudo)
+fi
+export DEBIAN_FRONTEND=noninteractive
+"${sudo[@]}" apt-get update -qq
+"${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
