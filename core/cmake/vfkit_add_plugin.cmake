@@ -1,5 +1,6 @@
 # vfkit_add_plugin(<id> KIND <robot|primitive|solver> SOURCES <src>... [LINK <target>...]
-#                  [VERSION <semver>] [TEST <test-src>...] [TEST_LINK <target>...])
+#                  [VERSION <semver>] [TEST <test-src>...] [TEST_LINK <target>...]
+#                  [NO_INSTALL])
 #
 # Adds the plugin <id>: a MODULE library with hidden visibility, linked to vfkit::core, whose
 # id and version reach the code as VFKIT_PLUGIN_NAME / VFKIT_PLUGIN_VERSION (so the id is
@@ -11,7 +12,7 @@
 include_guard(GLOBAL)
 
 function(vfkit_add_plugin id)
-  cmake_parse_arguments(PARSE_ARGV 1 arg "" "KIND;VERSION" "SOURCES;LINK;TEST;TEST_LINK")
+  cmake_parse_arguments(PARSE_ARGV 1 arg "NO_INSTALL" "KIND;VERSION" "SOURCES;LINK;TEST;TEST_LINK")
   if(NOT id MATCHES "^[a-z][a-z0-9_]*$")
     message(FATAL_ERROR "vfkit_add_plugin: id '${id}' must be snake_case ([a-z][a-z0-9_]*)")
   endif()
@@ -38,6 +39,9 @@ function(vfkit_add_plugin id)
 
   add_library(${id} MODULE ${arg_SOURCES})
   target_link_libraries(${id} PRIVATE vfkit::core ${arg_LINK})
+  # GCC marks template statics STB_GNU_UNIQUE, which silently makes a library impossible to
+  # unload; plugins must unload when their last object dies.
+  target_compile_options(${id} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-fno-gnu-unique>)
   target_compile_definitions(${id} PRIVATE VFKIT_PLUGIN_NAME="${id}"
                                            VFKIT_PLUGIN_VERSION="${arg_VERSION}")
   set_target_properties(${id} PROPERTIES
@@ -46,7 +50,9 @@ function(vfkit_add_plugin id)
     VISIBILITY_INLINES_HIDDEN ON
     LIBRARY_OUTPUT_DIRECTORY "${VFKIT_PLUGIN_OUTPUT_DIR}"
     INSTALL_RPATH "$ORIGIN/../..")
-  install(TARGETS ${id} LIBRARY DESTINATION "${VFKIT_PLUGIN_SUBDIR}" COMPONENT plugins)
+  if(NOT arg_NO_INSTALL)
+    install(TARGETS ${id} LIBRARY DESTINATION "${VFKIT_PLUGIN_SUBDIR}" COMPONENT plugins)
+  endif()
 
   if(arg_TEST AND (NOT DEFINED VFKIT_BUILD_TESTS OR VFKIT_BUILD_TESTS))
     if(NOT TARGET GTest::gtest_main)

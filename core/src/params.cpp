@@ -56,7 +56,8 @@ bool has_range(const ParamInfo& info) { return info.min.has_value() || info.max.
 
 // "a number > 0", "a number in [0, 1]"...
 std::string expectation(const ParamInfo& info, const char* noun) {
-  std::string what = std::string("a ") + noun;
+  const bool vowel = std::string("aeiou").find(noun[0]) != std::string::npos;
+  std::string what = std::string(vowel ? "an " : "a ") + noun;
   if (info.min && !info.max) {
     if (*info.min == 0.0 && info.min_exclusive) return std::string("a positive ") + noun;
     if (*info.min == 0.0) return std::string("a non-negative ") + noun;

@@ -163,12 +163,12 @@ class ParamSchema {
   /// A string restricted to `choices`.
   ParamSchema& choice(const char* name, std::string P::*field, std::vector<std::string> choices,
                       const ParamSpec& spec = {}) {
-    bind(name, ParamType::choice, spec, field,
-         [](const Json& j, const ParamInfo& i, const ParamContext&) {
-           return param_detail::read_choice(j, i);
-         });
-    entries_.back().info.choices = std::move(choices);
-    return *this;
+    return bind(
+        name, ParamType::choice, spec, field,
+        [](const Json& j, const ParamInfo& i, const ParamContext&) {
+          return param_detail::read_choice(j, i);
+        },
+        std::move(choices));
   }
   /// A path to a file; a relative path is resolved against the folder of the JSON file.
   ParamSchema& file(const char* name, std::string P::*field, const ParamSpec& spec = {}) {
@@ -266,9 +266,10 @@ class ParamSchema {
 
   template <class T, class Reader>
   ParamSchema& bind(const char* name, ParamType type, const ParamSpec& spec, T P::*field,
-                    Reader reader) {
+                    Reader reader, std::vector<std::string> choices = {}) {
     Entry e;
     e.info = param_detail::make_info(name, type, spec);
+    e.info.choices = std::move(choices);
     if (!spec.required) e.info.default_value = default_json(P{}.*field);
     e.read = [field, reader, info = e.info](const Json& j, P& out, const ParamContext& c) {
       out.*field = reader(j, info, c);

@@ -19,8 +19,9 @@ namespace vfkit {
 struct PluginDeleter {
   std::shared_ptr<const void> library;
   template <class T>
-  void operator()(T* object) const noexcept {
+  void operator()(T* object) noexcept {
     delete object;
+    library.reset();  // after the destructor ran: it lives in the library
   }
 };
 /// An object made by a plugin. Destroying it may unload the library if it held the last

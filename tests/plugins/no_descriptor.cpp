@@ -1,0 +1,8 @@
+// Has the ABI symbol but no descriptor.
+#include <cstdint>
+
+#include <vfkit/plugin.h>
+#include <boost/config.hpp>
+
+extern "C" BOOST_SYMBOL_EXPORT const std::uint32_t vfkit_plugin_abi;
+const std::uint32_t vfkit_plugin_abi = vfkit::kAbiVersion;
