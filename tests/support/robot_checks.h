@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <numbers>
 #include <random>
 #include <string>
@@ -81,6 +82,8 @@ inline double check_jacobians(Robot& robot, int configurations, unsigned seed,
       }
     }
   }
+  std::cout << "max |J - J_fd| over " << configurations << " configurations, " << links
+            << " links, 2 points: " << worst << "\n";
   return worst;
 }
 
