@@ -163,9 +163,12 @@ class ParamSchema {
   /// A string restricted to `choices`.
   ParamSchema& choice(const char* name, std::string P::*field, std::vector<std::string> choices,
                       const ParamSpec& spec = {}) {
+    // The reader gets the ParamInfo as it was at bind time, before the choices are set.
     bind(name, ParamType::choice, spec, field,
-         [](const Json& j, const ParamInfo& i, const ParamContext&) {
-           return param_detail::read_choice(j, i);
+         [choices](const Json& j, const ParamInfo& i, const ParamContext&) {
+           ParamInfo with_choices = i;
+           with_choices.choices = choices;
+           return param_detail::read_choice(j, with_choices);
          });
     entries_.back().info.choices = std::move(choices);
     return *this;
