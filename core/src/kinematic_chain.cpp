@@ -65,6 +65,12 @@ int KinematicChain::add(ChainJoint joint) {
   s.child = num_links();
   s.axis = joint.axis;
   if (moving) {
+    for (int k = 0; k < 3; ++k) {
+      if (std::abs(joint.axis[k]) == 1.0) {
+        s.principal = k;
+        s.principal_sign = joint.axis[k];
+      }
+    }
     s.R_pre = joint.X_parent_joint.linear();
     s.p_pre = joint.X_parent_joint.translation();
     s.R_post = joint.X_joint_child.linear();
@@ -76,6 +82,7 @@ int KinematicChain::add(ChainJoint joint) {
     s.R_pre = X.linear();
     s.p_pre = X.translation();
   }
+  s.pre_rotates = s.R_pre != Matrix3::Identity();
 
   std::vector<int> ancestors = ancestors_[parent];
   if (moving) {
@@ -106,7 +113,7 @@ void KinematicChain::compute(const Eigen::Ref<const VectorX>& q) noexcept {
     const Matrix3 R_parent = X_base_parent.linear();
     const Vector3 p_parent = X_base_parent.translation();
     // Joint frame J in the base frame.
-    const Matrix3 R_joint = R_parent * s.R_pre;
+    const Matrix3 R_joint = s.pre_rotates ? Matrix3(R_parent * s.R_pre) : R_parent;
     const Vector3 p_joint = p_parent + R_parent * s.p_pre;
     switch (s.type) {
       case JointType::fixed:
@@ -117,16 +124,27 @@ void KinematicChain::compute(const Eigen::Ref<const VectorX>& q) noexcept {
         const Vector3 z = R_joint * s.axis;
         axis_base_[k] = z;
         origin_base_[k] = p_joint;
-        // Rodrigues: Rot(axis, q) = I + sin(q) K + (1 - cos(q)) K^2, K = [axis]x.
         const double c = std::cos(q[s.q_index]);
         const double sn = std::sin(q[s.q_index]);
-        const Vector3& a = s.axis;
-        const double v = 1.0 - c;
-        Matrix3 R;
-        R << c + a.x() * a.x() * v, a.x() * a.y() * v - a.z() * sn, a.x() * a.z() * v + a.y() * sn,
-            a.y() * a.x() * v + a.z() * sn, c + a.y() * a.y() * v, a.y() * a.z() * v - a.x() * sn,
-            a.z() * a.x() * v - a.y() * sn, a.z() * a.y() * v + a.x() * sn, c + a.z() * a.z() * v;
-        const Matrix3 R_moved = R_joint * R;
+        Matrix3 R_moved;
+        if (s.principal_sign != 0.0) {
+          // Rot(+-e_k, q) only mixes the two other columns of R_joint.
+          const int i = (s.principal + 1) % 3, j = (s.principal + 2) % 3;
+          const double si = s.principal_sign * sn;
+          R_moved.col(s.principal) = R_joint.col(s.principal);
+          R_moved.col(i) = c * R_joint.col(i) + si * R_joint.col(j);
+          R_moved.col(j) = c * R_joint.col(j) - si * R_joint.col(i);
+        } else {
+          // Rodrigues: Rot(a, q) = I + sin(q) K + (1 - cos(q)) K^2, K = [a]x.
+          const Vector3& a = s.axis;
+          const double v = 1.0 - c;
+          Matrix3 R;
+          R << c + a.x() * a.x() * v, a.x() * a.y() * v - a.z() * sn,
+              a.x() * a.z() * v + a.y() * sn, a.y() * a.x() * v + a.z() * sn, c + a.y() * a.y() * v,
+              a.y() * a.z() * v - a.x() * sn, a.z() * a.x() * v - a.y() * sn,
+              a.z() * a.y() * v + a.x() * sn, c + a.z() * a.z() * v;
+          R_moved.noalias() = R_joint * R;
+        }
         if (s.has_post) {
           X_base_child.linear() = R_moved * s.R_post;
           X_base_child.translation() = p_joint + R_moved * s.p_post;

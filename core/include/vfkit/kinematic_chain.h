@@ -107,6 +107,10 @@ class KinematicChain {
     int child = 0;
     int q_index = -1;  // -1 for fixed joints
     bool has_post = false;
+    bool pre_rotates = true;  // R_pre is not the identity
+    // Axis along a principal direction: +-1 for +-e_k (k = principal), 0 for a general axis.
+    int principal = 0;
+    double principal_sign = 0.0;
     Matrix3 R_pre = Matrix3::Identity();  // X_parent_joint
     Vector3 p_pre = Vector3::Zero();
     Matrix3 R_post = Matrix3::Identity();  // X_joint_child
