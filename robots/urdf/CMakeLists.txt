@@ -1,0 +1,21 @@
+find_package(urdfdom REQUIRED)
+find_package(orocos_kdl REQUIRED)  # test only: the independent oracle
+
+vfkit_add_plugin(urdf KIND robot SOURCES urdf.cpp LINK urdfdom::urdfdom_model
+                 TEST urdf_test.cpp TEST_LINK vfkit_test_support urdfdom::urdfdom_model
+                                              ${orocos_kdl_LIBRARIES})
+# The robot descriptions live beside the repository, in shared/robots/urdf.
+set(VFKIT_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared")
+if(TARGET urdf_test)
+  target_include_directories(urdf_test PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+  target_compile_definitions(urdf_test PRIVATE VFKIT_SHARED_DIR="${VFKIT_SHARED_DIR}")
+endif()
+
+# FK + one Jacobian of 7-DoF chains (Panda URDF, steady_hand, dh_chain), through the plugins.
+if(VFKIT_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(robot_bench ${PROJECT_SOURCE_DIR}/tests/bench/robot_bench.cpp)
+  target_link_libraries(robot_bench PRIVATE vfkit::core benchmark::benchmark)
+  target_compile_definitions(robot_bench PRIVATE VFKIT_SHARED_DIR="${VFKIT_SHARED_DIR}")
+  add_dependencies(robot_bench urdf steady_hand dh_chain)
+endif()
