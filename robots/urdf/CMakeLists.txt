@@ -9,6 +9,8 @@ set(VFKIT_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared")
 if(TARGET urdf_test)
   target_include_directories(urdf_test PRIVATE ${orocos_kdl_INCLUDE_DIRS})
   target_compile_definitions(urdf_test PRIVATE VFKIT_SHARED_DIR="${VFKIT_SHARED_DIR}")
+  # One test checks the Panda's DH table (dh_chain) against its URDF.
+  add_dependencies(urdf_test dh_chain)
 endif()
 
 # FK + one Jacobian of 7-DoF chains (Panda URDF, steady_hand, dh_chain), through the plugins.

@@ -359,6 +359,45 @@ TEST_F(UrdfFiles, GeneralAxesMatchKdlAndFiniteDifferences) {
   EXPECT_LT(vfkit::testing::check_jacobians(*robot, 200, 8, Vector3(0.02, -0.03, 0.1)), 1e-7);
 }
 
+// The modified-DH table of the Panda in robots/dh_chain/README.md and robot_bench describes the
+// same frames as panda.urdf (SOURCES.md: "identical frames"). Loads the dh_chain plugin too.
+TEST(Urdf, PandaMatchesItsModifiedDhTable) {
+  vfkit::PluginRegistry registry;
+  auto urdf = load(registry, kUrdfDir / "panda.urdf", "panda_link0", "panda_link8");
+  const double h = std::numbers::pi / 2;
+  const double a[7] = {0, 0, 0, 0.0825, -0.0825, 0, 0.088};
+  const double alpha[7] = {0, -h, h, h, -h, h, h};
+  const double d[7] = {0.333, 0, 0.316, 0, 0.384, 0, 0};
+  Json rows = Json::array();
+  for (int i = 0; i < 7; ++i) rows.push_back({{"a", a[i]}, {"alpha", alpha[i]}, {"d", d[i]}});
+  auto dh = registry.create_robot("dh_chain",
+                                  {{"convention", "modified"},
+                                   {"joints", rows},
+                                   {"tool", {{"position", {0, 0, 0.107}}, {"rpy", {0, 0, 0}}}}},
+                                  {});
+  std::mt19937 rng(12);
+  vfkit::Jacobian Ju(6, 7), Jd(6, 7);
+  const int tip_u = urdf->link_index("panda_link8"), tip_d = dh->link_index("tool");
+  for (int k = 0; k < 200; ++k) {
+    const Eigen::VectorXd q = vfkit::testing::random_configuration(urdf->joint_limits(), rng);
+    ASSERT_TRUE(urdf->set_configuration(q));
+    ASSERT_TRUE(dh->set_configuration(q));
+    for (int i = 1; i <= 7; ++i) {
+      const int lu = urdf->link_index("panda_link" + std::to_string(i));
+      const int ld = dh->link_index("link" + std::to_string(i));
+      EXPECT_LT((urdf->link_pose(lu).matrix() - dh->link_pose(ld).matrix()).cwiseAbs().maxCoeff(),
+                1e-12);
+    }
+    EXPECT_LT(
+        (urdf->link_pose(tip_u).matrix() - dh->link_pose(tip_d).matrix()).cwiseAbs().maxCoeff(),
+        1e-12);
+    const Vector3 p = urdf->link_pose(tip_u) * Vector3(0, 0, 0.1);
+    urdf->point_jacobian(tip_u, p, Ju);
+    dh->point_jacobian(tip_d, p, Jd);
+    EXPECT_LT((Ju - Jd).cwiseAbs().maxCoeff(), 1e-12);
+  }
+}
+
 TEST(Urdf, SetConfigurationAndJacobianAllocateNothing) {
   vfkit::PluginRegistry registry;
   auto robot = load(registry, kUrdfDir / "panda.urdf", "panda_link0", "panda_hand_tcp");
