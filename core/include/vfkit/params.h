@@ -54,13 +54,15 @@ const char* to_string(ParamType type) noexcept;
 struct ParamSpec {
   const char* unit = "";         ///< SI unit ("m", "rad", "N", "1" for dimensionless); "" if none.
   const char* description = "";  ///< One sentence; states the frame for geometric quantities.
-  std::optional<double> min;     ///< Lower bound on a number (or each element of an array).
-  std::optional<double> max;     ///< Upper bound on a number (or each element of an array).
-  bool min_exclusive = false;    ///< `min` itself is not allowed.
-  bool max_exclusive = false;    ///< `max` itself is not allowed.
-  bool required = false;         ///< No default: the key must be present.
-  bool nonzero = false;          ///< Vectors: the zero vector is rejected.
-  std::size_t min_items = 0;     ///< Arrays: fewest elements.
+  std::optional<double> min =
+      std::nullopt;  ///< Lower bound on a number (or each element of an array).
+  std::optional<double> max =
+      std::nullopt;                ///< Upper bound on a number (or each element of an array).
+  bool min_exclusive = false;      ///< `min` itself is not allowed.
+  bool max_exclusive = false;      ///< `max` itself is not allowed.
+  bool required = false;           ///< No default: the key must be present.
+  bool nonzero = false;            ///< Vectors: the zero vector is rejected.
+  std::size_t min_items = 0;       ///< Arrays: fewest elements.
   std::size_t max_items = 100000;  ///< Arrays: most elements (guards against hostile files).
 };
 
@@ -161,12 +163,12 @@ class ParamSchema {
   /// A string restricted to `choices`.
   ParamSchema& choice(const char* name, std::string P::*field, std::vector<std::string> choices,
                       const ParamSpec& spec = {}) {
-    bind(name, ParamType::choice, spec, field,
-         [](const Json& j, const ParamInfo& i, const ParamContext&) {
-           return param_detail::read_choice(j, i);
-         });
-    entries_.back().info.choices = std::move(choices);
-    return *this;
+    return bind(
+        name, ParamType::choice, spec, field,
+        [](const Json& j, const ParamInfo& i, const ParamContext&) {
+          return param_detail::read_choice(j, i);
+        },
+        std::move(choices));
   }
   /// A path to a file; a relative path is resolved against the folder of the JSON file.
   ParamSchema& file(const char* name, std::string P::*field, const ParamSpec& spec = {}) {
@@ -235,7 +237,7 @@ class ParamSchema {
     for (const Entry& e : entries_) {
       const bool present = object.is_object() && object.contains(e.info.name);
       if (!present) {
-        if (e.info.required) throw InputError(e.info.name, "required parameter is missing");
+        if (e.info.required) throw InputError(e.info.name, "required key is missing");
         continue;
       }
       e.read(object.at(e.info.name), out, context);
@@ -264,9 +266,10 @@ class ParamSchema {
 
   template <class T, class Reader>
   ParamSchema& bind(const char* name, ParamType type, const ParamSpec& spec, T P::*field,
-                    Reader reader) {
+                    Reader reader, std::vector<std::string> choices = {}) {
     Entry e;
     e.info = param_detail::make_info(name, type, spec);
+    e.info.choices = std::move(choices);
     if (!spec.required) e.info.default_value = default_json(P{}.*field);
     e.read = [field, reader, info = e.info](const Json& j, P& out, const ParamContext& c) {
       out.*field = reader(j, info, c);
