@@ -49,12 +49,11 @@ struct IpoptParams {
                           "with which a converged solve is reported optimal",
            .min = 1e-14,
            .max = 1e-2});
-    // A string checked by the constructor (the choice list is also in the description).
-    s.add("hessian", &IpoptParams::hessian,
-          {.description = "Hessian of the Lagrangian for nonlinear constraints, one of: "
-                          "finite_difference (H plus central differences of the constraint "
-                          "gradients), limited_memory (Ipopt's L-BFGS); linear-only problems "
-                          "always use the exact, constant H"});
+    s.choice("hessian", &IpoptParams::hessian, {"finite_difference", "limited_memory"},
+             {.description = "Hessian of the Lagrangian with nonlinear constraints: "
+                             "finite_difference (H plus central differences of the constraint "
+                             "gradients) or limited_memory (Ipopt's L-BFGS); linear-only "
+                             "problems always use the exact, constant H"});
     s.add("warm_start", &IpoptParams::warm_start,
           {.description = "start from the x passed in (the previous cycle's solution); "
                           "false: every solve starts from x = 0 (projected into the bounds)"});

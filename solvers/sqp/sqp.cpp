@@ -70,11 +70,10 @@ struct SqpParams {
                           "SLSQP run is reported optimal; above it: numerical_error",
            .min = 1e-14,
            .max = 1.0});
-    // A string checked by the constructor (the choice list is also in the description).
-    s.add("preconditioning", &SqpParams::preconditioning,
-          {.description = "change of variables x = sigma T z, one of: cholesky (H = L L', "
-                          "T = L^-T, so SLSQP's initial quasi-Newton matrix is the exact "
-                          "objective Hessian), diagonal (T = diag(H)^-1/2), none (T = I)"});
+    s.choice("preconditioning", &SqpParams::preconditioning, {"cholesky", "diagonal", "none"},
+             {.description = "change of variables x = sigma T z: cholesky (T = L^-T with L L' "
+                             "the Lagrangian's Hessian estimate, so SLSQP's initial quasi-Newton "
+                             "matrix is exact), diagonal (T = diag(H)^-1/2), none (T = I)"});
     s.add("warm_start", &SqpParams::warm_start,
           {.description = "start from the x passed in (the previous cycle's solution); "
                           "false: every solve starts from dq = 0 with optimal slacks"});
