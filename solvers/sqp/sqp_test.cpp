@@ -373,7 +373,8 @@ TEST(Sqp, NonFiniteConstraintIsANumericalError) {
 }
 
 // NLopt's SLSQP mallocs one work array per nlopt_optimize call (nlopt_slsqp in slsqp.c); the
-// plugin itself allocates nothing after the first solve of a constraint layout.
+// plugin itself allocates nothing after the first solve of a constraint layout, warm (with
+// the finite-difference curvature of the active ball) or cold.
 TEST(Sqp, AllocatesOnlyNloptsWorkArrayPerSolve) {
   PluginRegistry registry;
   auto solver = make_solver(registry);
@@ -382,15 +383,19 @@ TEST(Sqp, AllocatesOnlyNloptsWorkArrayPerSolve) {
   solver->configure(rp.problem.shape);
   VectorX x = VectorX::Zero(7);
   ASSERT_EQ(solver->solve(rp.problem, x).status, SolverStatus::optimal);
-  solver->reset();
-  std::size_t allocations = 0;
-  {
-    testing::AllocationScope scope;
-    const SolveInfo info = solver->solve(rp.problem, x);
-    allocations = scope.allocations();
+  ASSERT_GT(check_kkt(rp.problem, x).active, 0);
+  for (bool warm : {true, false}) {
+    if (!warm) solver->reset();
+    std::size_t allocations = 0;
+    SolveInfo info;
+    {
+      testing::AllocationScope scope;
+      info = solver->solve(rp.problem, x);
+      allocations = scope.allocations();
+    }
     EXPECT_EQ(info.status, SolverStatus::optimal);
+    EXPECT_EQ(allocations, 1u) << (warm ? "warm" : "cold");
   }
-  EXPECT_EQ(allocations, 1u);
 }
 
 }  // namespace

@@ -151,8 +151,12 @@ double percentile(std::vector<double> v, double q) {
 void run_sequence(benchmark::State& state, const char* name, const Json& params, bool soft,
                   bool warm) {
   PluginRegistry registry;
-  auto solver = registry.create_solver(name, params, {});
-  auto reference = registry.create_solver("sqp", Json::object(), {});
+  // A generous time cap: on this shared machine a preempted solve would otherwise count as a
+  // capped failure; the default (1 ms) is for the control loop.
+  Json with_cap = params;
+  if (!with_cap.contains("max_time")) with_cap["max_time"] = 0.1;
+  auto solver = registry.create_solver(name, with_cap, {});
+  auto reference = registry.create_solver("sqp", Json{{"max_time", 0.1}}, {});
   const auto states = record_states(*reference, soft, 1000);
   Fixture f = make_fixture(soft);
   solver->configure(f.problem.shape);
