@@ -72,13 +72,6 @@ class StayAbovePlane final : public vfkit::Primitive {
     value.de_ddx.block<1, 3>(0, 0) = -d_.transpose();
   }
 
-  // Table I's nominal error term d' (p - x0) / ||p - x0||: the cosine of the angle between
-  // the normal and the offset from x0 (0 when p = x0).
-  double nominal_error() const noexcept override {
-    const double n = offset_.norm();
-    return n > 0.0 ? d_.dot(offset_) / n : 0.0;
-  }
-
  private:
   StayAbovePlaneParams params_;
   Vector3 d_;

@@ -32,7 +32,9 @@ TEST_F(StayAbovePlaneTest, LoadsAsHalfspaceWithThreeRows) {
   EXPECT_EQ(p->objective_rows(), 3);
 }
 
-TEST_F(StayAbovePlaneTest, ErrorIsDepthBelowThePlaneAndNominalErrorIsTableOnesCosine) {
+// nominal_error() is the depth e(0) in metres, not Table I's cosine d'(p - x0)/|p - x0|: the
+// controller compares it with the region radii (README.md).
+TEST_F(StayAbovePlaneTest, ErrorAndNominalErrorAreTheDepthBelowThePlane) {
   std::mt19937 rng(51);
   for (int trial = 0; trial < 50; ++trial) {
     const Vector3 x0 = vt::random_vector(rng, 0.1);
@@ -46,15 +48,8 @@ TEST_F(StayAbovePlaneTest, ErrorIsDepthBelowThePlaneAndNominalErrorIsTableOnesCo
     ErrorValue value;
     p->error(Vector6::Zero(), value);
     EXPECT_NEAR(value.e(0), -height, 1e-15);
-    const double angle = std::acos(d.dot((frame.p_base - x0).normalized()));
-    EXPECT_NEAR(p->nominal_error(), std::cos(angle), 1e-12);
+    EXPECT_NEAR(p->nominal_error(), -height, 1e-15);
   }
-}
-
-TEST_F(StayAbovePlaneTest, NominalErrorAtThePlanePointIsZero) {
-  auto p = make({{"point", {0, 0, 0}}, {"normal", {0, 0, 1}}});
-  ASSERT_TRUE(p->update(vfkit::FrameState{}, {}));
-  EXPECT_EQ(p->nominal_error(), 0.0);
 }
 
 TEST_F(StayAbovePlaneTest, DerivativeAndGradientMatchFiniteDifferences) {
