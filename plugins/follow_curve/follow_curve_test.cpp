@@ -302,7 +302,7 @@ TEST_F(FollowCurveTest, BadParametersAreNamed) {
   s = paper_sinusoid_json();
   s.erase("start");
   EXPECT_EQ(vt::creation_error(registry_, name, {{"sinusoid", s}}),
-            "sinusoid.start: required parameter is missing");
+            "sinusoid.start: required key is missing");
   EXPECT_EQ(vt::creation_error(registry_, name, {{"polyline", {{"points", {{0, 0, 0}}}}}}),
             "polyline.points: expected at least 2 element(s), got 1");
   EXPECT_EQ(vt::creation_error(registry_, name,

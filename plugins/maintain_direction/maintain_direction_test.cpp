@@ -144,7 +144,7 @@ TEST_F(MaintainDirectionTest, BadParametersAreNamed) {
   EXPECT_EQ(vt::creation_error(registry_, "maintain_direction", {{"direction", {0, 0, 0}}}),
             "direction: expected a non-zero vector, got [0,0,0]");
   EXPECT_EQ(vt::creation_error(registry_, "maintain_direction", Json::object()),
-            "direction: required parameter is missing");
+            "direction: required key is missing");
   EXPECT_EQ(vt::creation_error(registry_, "maintain_direction",
                                {{"direction", {0, 0, 1}}, {"return_gain", -0.1}}),
             "return_gain: expected a number in [0, 1], got -0.1");

@@ -110,7 +110,7 @@ TEST_F(MoveAlongLineTest, BadParametersAreNamed) {
                                {{"point", {0, 0, 0}}, {"direction", {0, 0, 0}}}),
             "direction: expected a non-zero vector, got [0,0,0]");
   EXPECT_EQ(vt::creation_error(registry_, "move_along_line", {{"direction", {0, 0, 1}}}),
-            "point: required parameter is missing");
+            "point: required key is missing");
   EXPECT_EQ(vt::creation_error(registry_, "move_along_line",
                                {{"point", {0, 0, 0}}, {"direction", {0, 0, 1}}, {"gain", 2}}),
             "gain: expected a number in [0, 1], got 2");

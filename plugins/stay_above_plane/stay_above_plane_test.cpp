@@ -94,7 +94,7 @@ TEST_F(StayAbovePlaneTest, BadParametersAreNamed) {
                                {{"point", {0, 0, 0}}, {"normal", {0, 0, 0}}}),
             "normal: expected a non-zero vector, got [0,0,0]");
   EXPECT_EQ(vt::creation_error(registry_, "stay_above_plane", {{"point", {0, 0, 0}}}),
-            "normal: required parameter is missing");
+            "normal: required key is missing");
   EXPECT_EQ(vt::creation_error(registry_, "stay_above_plane",
                                {{"point", {0, 0, "a"}}, {"normal", {0, 0, 1}}}),
             "point[2]: expected a number, got \"a\"");

@@ -116,7 +116,7 @@ TEST_F(StayOnPointTest, RealTimeCallsDoNotAllocate) {
 
 TEST_F(StayOnPointTest, BadParametersAreNamed) {
   EXPECT_EQ(vt::creation_error(registry_, "stay_on_point", Json::object()),
-            "point: required parameter is missing");
+            "point: required key is missing");
   EXPECT_EQ(
       vt::creation_error(registry_, "stay_on_point", {{"point", {0, 0, 0}}, {"return_gain", 1.5}}),
       "return_gain: expected a number in [0, 1], got 1.5");
