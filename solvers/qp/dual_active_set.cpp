@@ -1,0 +1,596 @@
+#include "dual_active_set.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Cholesky>
+
+namespace vfkit::qp {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+// A new normal whose component outside the span of the active normals (in the metric of H) is
+// below this fraction of its length is treated as linearly dependent on them.
+constexpr double kDependence = 1e3 * kEps;
+
+bool is_lower_finite(double v) noexcept { return v > -kInfinity; }
+bool is_upper_finite(double v) noexcept { return v < kInfinity; }
+
+}  // namespace
+
+void DualActiveSet::configure(int n, int m) {
+  n_ = n;
+  m_ = m;
+  dense_idx_.assign(n, 0);
+  dense_pos_.assign(n, -1);
+  sep_row_.assign(n, -1);
+  row_sep_first_.assign(m, -1);
+  sep_next_.assign(n, -1);
+  sep_list_.assign(n, 0);
+  sep_coef_ = VectorX::Zero(n);
+  sep_h_ = VectorX::Zero(n);
+  Ad_.setZero(m, n);
+  row_scale_ = VectorX::Zero(m);
+  lbn_ = VectorX::Zero(m);
+  ubn_ = VectorX::Zero(m);
+  row_kind_.assign(m, 0);
+  bound_kind_.assign(n, 0);
+  row_value_ = VectorX::Zero(m);
+  L_ = MatrixX::Zero(n, n);
+  J_ = MatrixX::Zero(n, n);
+  R_ = MatrixX::Zero(n, n);
+  gd_ = VectorX::Zero(n);
+  xd_ = VectorX::Zero(n);
+  x_ = VectorX::Zero(n);
+  d_ = VectorX::Zero(n);
+  z_ = VectorX::Zero(n);
+  r_ = VectorX::Zero(n);
+  u_ = VectorX::Zero(n);
+  grad_ = VectorX::Zero(n);
+  wmap_.assign(n, -1);
+  wvar_.assign(n, 0);
+  act_id_.assign(n, 0);
+  act_eq_.assign(n, 0);
+  is_active_.assign(2 * m + 2 * n, 0);
+  warm_ids_.assign(n, 0);
+  warm_count_ = 0;
+  q_ = 0;
+  nd_ = 0;
+  neff_ = 0;
+  n_sep_ = 0;
+}
+
+// Splits the variables into dense ones and separable ones, normalises the rows and classifies
+// every constraint side. Returns false if a constraint can never be satisfied on its own
+// (an empty row with a non-zero bound, an infinite lower bound of +inf, ...).
+bool DualActiveSet::analyse(const Problem& p) noexcept {
+  const MatrixX& H = p.H;
+  const MatrixX& A = p.A;
+  nd_ = 0;
+  n_sep_ = 0;
+  std::fill(row_sep_first_.begin(), row_sep_first_.end(), -1);
+  for (int j = 0; j < n_; ++j) {
+    int row = -1;
+    bool separable = opt_.exploit_structure && H(j, j) > 0.0;
+    if (separable) {
+      const double* hc = H.col(j).data();
+      for (int i = 0; i < n_; ++i) {
+        if (i != j && hc[i] != 0.0) {
+          separable = false;
+          break;
+        }
+      }
+    }
+    if (separable) {
+      const double* ac = A.col(j).data();
+      for (int k = 0; k < m_; ++k) {
+        if (ac[k] != 0.0) {
+          if (row >= 0) {
+            separable = false;
+            break;
+          }
+          row = k;
+        }
+      }
+    }
+    if (separable) {
+      dense_pos_[j] = -1;
+      sep_row_[j] = row;
+      sep_h_[j] = H(j, j);
+      sep_list_[n_sep_++] = j;
+      if (row >= 0) {
+        sep_next_[j] = row_sep_first_[row];
+        row_sep_first_[row] = j;
+      }
+    } else {
+      dense_pos_[j] = nd_;
+      dense_idx_[nd_++] = j;
+      sep_row_[j] = -1;
+    }
+  }
+  dense_prefix_ = nd_ == 0 || dense_idx_[nd_ - 1] == nd_ - 1;
+
+  // Row norms over all columns, then the normalised dense block.
+  auto scale = row_scale_.head(m_);
+  scale.setZero();
+  for (int i = 0; i < nd_; ++i) scale += A.col(dense_idx_[i]).cwiseAbs2();
+  for (int s = 0; s < n_sep_; ++s) {
+    const int j = sep_list_[s];
+    if (sep_row_[j] >= 0) scale[sep_row_[j]] += A(sep_row_[j], j) * A(sep_row_[j], j);
+  }
+  for (int k = 0; k < m_; ++k) scale[k] = scale[k] > 0.0 ? 1.0 / std::sqrt(scale[k]) : 0.0;
+  for (int i = 0; i < nd_; ++i) Ad_.col(i).head(m_) = A.col(dense_idx_[i]).cwiseProduct(scale);
+  for (int s = 0; s < n_sep_; ++s) {
+    const int j = sep_list_[s];
+    sep_coef_[j] = sep_row_[j] >= 0 ? A(sep_row_[j], j) * scale[sep_row_[j]] : 0.0;
+  }
+
+  for (int k = 0; k < m_; ++k) {
+    const double lo = p.lbA[k], hi = p.ubA[k];
+    if (lo >= kInfinity || hi <= -kInfinity) return false;
+    if (scale[k] == 0.0) {  // 0 = a'x for every x
+      if ((is_lower_finite(lo) && lo > 0.0) || (is_upper_finite(hi) && hi < 0.0)) return false;
+      row_kind_[k] = kSkip;
+      continue;
+    }
+    lbn_[k] = is_lower_finite(lo) ? lo * scale[k] : -kInf;
+    ubn_[k] = is_upper_finite(hi) ? hi * scale[k] : kInf;
+    row_kind_[k] = (is_lower_finite(lo) && lo == hi) ? kEquality : kNormal;
+  }
+  for (int j = 0; j < n_; ++j) {
+    const double lo = p.lb[j], hi = p.ub[j];
+    if (lo >= kInfinity || hi <= -kInfinity) return false;
+    bound_kind_[j] = (is_lower_finite(lo) && lo == hi) ? kEquality : kNormal;
+  }
+  return true;
+}
+
+bool DualActiveSet::factorise(const Problem& p) noexcept {
+  if (nd_ == 0) return true;
+  auto Ld = L_.topLeftCorner(nd_, nd_);
+  if (dense_prefix_) {
+    Ld = p.H.topLeftCorner(nd_, nd_);
+  } else {
+    for (int c = 0; c < nd_; ++c)
+      for (int r = c; r < nd_; ++r) Ld(r, c) = p.H(dense_idx_[r], dense_idx_[c]);
+  }
+  double hmax = Ld.diagonal().cwiseAbs().maxCoeff();
+  Eigen::Ref<MatrixX> Lr(Ld);
+  Eigen::LLT<Eigen::Ref<MatrixX>> llt(Lr);
+  if (llt.info() != Eigen::Success) return false;
+  // Strict convexity, relative to the scale of H: the smallest pivot must not be rounding noise.
+  const double pmin = Ld.diagonal().minCoeff();
+  if (!(pmin * pmin > 1e2 * kEps * hmax)) return false;
+  for (int i = 0; i < nd_; ++i) gd_[i] = p.g[dense_idx_[i]];
+  return true;
+}
+
+void DualActiveSet::clear_working_set() noexcept {
+  for (int i = 0; i < q_; ++i) is_active_[act_id_[i]] = 0;
+  for (int w = nd_; w < neff_; ++w) wmap_[wvar_[w]] = -1;
+  q_ = 0;
+  neff_ = nd_;
+}
+
+void DualActiveSet::cold_start(const Problem& p) noexcept {
+  clear_working_set();
+  if (nd_ > 0) {
+    auto Jd = J_.topLeftCorner(nd_, nd_);
+    Jd.setIdentity();
+    L_.topLeftCorner(nd_, nd_).triangularView<Eigen::Lower>().transpose().solveInPlace(Jd);
+    // Unconstrained minimiser: x = -H^-1 g = -J J' g.
+    d_.head(nd_).noalias() = Jd.triangularView<Eigen::Upper>().transpose() * gd_.head(nd_);
+    xd_.head(nd_).noalias() = Jd.triangularView<Eigen::Upper>() * d_.head(nd_);
+    xd_.head(nd_) = -xd_.head(nd_);
+  }
+  for (int w = 0; w < nd_; ++w) wvar_[w] = dense_idx_[w];
+  for (int s = 0; s < n_sep_; ++s) {
+    const int j = sep_list_[s];
+    x_[j] = -p.g[j] / sep_h_[j];
+  }
+}
+
+double DualActiveSet::value(int id) const noexcept {
+  const int m2 = 2 * m_;
+  if (id < m2) {
+    const int k = id >> 1;
+    double v = nd_ > 0 ? Ad_.row(k).head(nd_).dot(xd_.head(nd_)) : 0.0;
+    for (int j = row_sep_first_[k]; j >= 0; j = sep_next_[j]) v += sep_coef_[j] * x_[j];
+    return (id & 1) ? -v : v;
+  }
+  const int j = (id - m2) >> 1;
+  const double v = dense_pos_[j] >= 0 ? xd_[dense_pos_[j]] : x_[j];
+  return (id & 1) ? -v : v;
+}
+
+double DualActiveSet::rhs(int id) const noexcept {
+  const int m2 = 2 * m_;
+  if (id < m2) {
+    const int k = id >> 1;
+    return (id & 1) ? -ubn_[k] : lbn_[k];
+  }
+  const int j = (id - m2) >> 1;
+  return (id & 1) ? -problem_->ub[j] : problem_->lb[j];
+}
+
+void DualActiveSet::activate(int j) noexcept {
+  if (wmap_[j] >= 0) return;
+  const int w = neff_++;
+  wmap_[j] = w;
+  wvar_[w] = j;
+  J_.row(w).head(neff_).setZero();
+  J_.col(w).head(neff_).setZero();
+  J_(w, w) = 1.0 / std::sqrt(sep_h_[j]);
+}
+
+void DualActiveSet::compute_directions(int id) noexcept {
+  const int m2 = 2 * m_;
+  const bool upper = (id & 1) != 0;
+  if (id < m2) {
+    const int k = id >> 1;
+    for (int j = row_sep_first_[k]; j >= 0; j = sep_next_[j]) activate(j);
+    auto d = d_.head(neff_);
+    if (nd_ > 0) {
+      d.noalias() = J_.topLeftCorner(nd_, neff_).transpose() * Ad_.row(k).head(nd_).transpose();
+    } else {
+      d.setZero();
+    }
+    for (int j = row_sep_first_[k]; j >= 0; j = sep_next_[j])
+      d += sep_coef_[j] * J_.row(wmap_[j]).head(neff_).transpose();
+    if (upper) d = -d;
+  } else {
+    const int j = (id - m2) >> 1;
+    int w = dense_pos_[j];
+    if (w < 0) {
+      activate(j);
+      w = wmap_[j];
+    }
+    if (upper) {
+      d_.head(neff_) = -J_.row(w).head(neff_).transpose();
+    } else {
+      d_.head(neff_) = J_.row(w).head(neff_).transpose();
+    }
+  }
+  const int nfree = neff_ - q_;
+  const double d2 = nfree > 0 ? d_.segment(q_, nfree).norm() : 0.0;
+  const double dn = d_.head(neff_).norm();
+  dependent_ = !(d2 > kDependence * dn);
+  if (nfree > 0) {
+    z_.head(neff_).noalias() = J_.block(0, q_, neff_, nfree) * d_.segment(q_, nfree);
+  } else {
+    z_.head(neff_).setZero();
+  }
+  if (q_ > 0) {
+    r_.head(q_) = d_.head(q_);
+    R_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().solveInPlace(r_.head(q_));
+  }
+  ztn_ = normal_dot_z(id);
+}
+
+double DualActiveSet::normal_dot_z(int id) const noexcept {
+  const int m2 = 2 * m_;
+  double v;
+  if (id < m2) {
+    const int k = id >> 1;
+    v = nd_ > 0 ? Ad_.row(k).head(nd_).dot(z_.head(nd_)) : 0.0;
+    for (int j = row_sep_first_[k]; j >= 0; j = sep_next_[j]) v += sep_coef_[j] * z_[wmap_[j]];
+  } else {
+    const int j = (id - m2) >> 1;
+    v = z_[dense_pos_[j] >= 0 ? dense_pos_[j] : wmap_[j]];
+  }
+  return (id & 1) ? -v : v;
+}
+
+void DualActiveSet::step_primal(double t) noexcept {
+  if (nd_ > 0) xd_.head(nd_) += t * z_.head(nd_);
+  for (int w = nd_; w < neff_; ++w) x_[wvar_[w]] += t * z_[w];
+}
+
+// Appends constraint `id` (whose d = J'n is in d_) to the active set: rotations zero d below
+// position q, the same rotations update J, and d's head becomes R's new column.
+void DualActiveSet::add_active(int id, double multiplier, bool equality) noexcept {
+  for (int j = neff_ - 1; j > q_; --j) {
+    const double b = d_[j];
+    if (b == 0.0) continue;
+    const double a = d_[j - 1];
+    const double h = std::hypot(a, b);
+    const double c = a / h, s = b / h;
+    d_[j - 1] = h;
+    d_[j] = 0.0;
+    double* c0 = J_.col(j - 1).data();
+    double* c1 = J_.col(j).data();
+    for (int i = 0; i < neff_; ++i) {
+      const double t0 = c0[i], t1 = c1[i];
+      c0[i] = c * t0 + s * t1;
+      c1[i] = c * t1 - s * t0;
+    }
+  }
+  R_.col(q_).head(q_ + 1) = d_.head(q_ + 1);
+  act_id_[q_] = id;
+  act_eq_[q_] = equality ? 1 : 0;
+  u_[q_] = multiplier;
+  is_active_[id] = 1;
+  ++q_;
+}
+
+// Removes the active constraint at `position`: R's columns shift left and the Hessenberg
+// entries left behind are rotated away, with the same rotations applied to J's columns.
+void DualActiveSet::drop_active(int position) noexcept {
+  is_active_[act_id_[position]] = 0;
+  for (int i = position; i + 1 < q_; ++i) {
+    act_id_[i] = act_id_[i + 1];
+    act_eq_[i] = act_eq_[i + 1];
+    u_[i] = u_[i + 1];
+    R_.col(i).head(i + 2) = R_.col(i + 1).head(i + 2);
+  }
+  --q_;
+  for (int i = position; i < q_; ++i) {
+    const double a = R_(i, i), b = R_(i + 1, i);
+    if (b == 0.0) continue;
+    const double h = std::hypot(a, b);
+    const double c = a / h, s = b / h;
+    R_(i, i) = h;
+    R_(i + 1, i) = 0.0;
+    for (int col = i + 1; col < q_; ++col) {
+      const double t0 = R_(i, col), t1 = R_(i + 1, col);
+      R_(i, col) = c * t0 + s * t1;
+      R_(i + 1, col) = c * t1 - s * t0;
+    }
+    double* c0 = J_.col(i).data();
+    double* c1 = J_.col(i + 1).data();
+    for (int k = 0; k < neff_; ++k) {
+      const double t0 = c0[k], t1 = c1[k];
+      c0[k] = c * t0 + s * t1;
+      c1[k] = c * t1 - s * t0;
+    }
+  }
+}
+
+double DualActiveSet::x_norm() const noexcept {
+  double s = nd_ > 0 ? xd_.head(nd_).squaredNorm() : 0.0;
+  for (int i = 0; i < n_sep_; ++i) s += x_[sep_list_[i]] * x_[sep_list_[i]];
+  return std::sqrt(s);
+}
+
+// Adds `id` as an equality of the current working set whatever the sign of its multiplier:
+// the new point minimises the objective on the enlarged set of equalities.
+DualActiveSet::Outcome DualActiveSet::force_add(int id, bool equality) noexcept {
+  const double b = rhs(id);
+  const double s = value(id) - b;
+  compute_directions(id);
+  if (dependent_) {
+    if (!equality) return Outcome::ok;  // a warm-start constraint already implied: skip it
+    return std::abs(s) <= opt_.tolerance * (std::abs(b) + x_norm()) ? Outcome::ok
+                                                                    : Outcome::infeasible;
+  }
+  const double t = -s / ztn_;
+  step_primal(t);
+  if (q_ > 0) u_.head(q_) -= t * r_.head(q_);
+  add_active(id, t, equality);
+  ++iterations_;
+  return Outcome::ok;
+}
+
+// The Goldfarb-Idnani iteration from a dual-feasible working set.
+DualActiveSet::Outcome DualActiveSet::iterate() noexcept {
+  const int m2 = 2 * m_;
+  const double tol = opt_.tolerance;
+  const Problem& p = *problem_;
+  for (;;) {
+    // Most violated constraint, in normalised units.
+    if (nd_ > 0) {
+      row_value_.head(m_).noalias() = Ad_.topLeftCorner(m_, nd_) * xd_.head(nd_);
+    } else {
+      row_value_.head(m_).setZero();
+    }
+    for (int s = 0; s < n_sep_; ++s) {
+      const int j = sep_list_[s];
+      if (sep_row_[j] >= 0) row_value_[sep_row_[j]] += sep_coef_[j] * x_[j];
+    }
+    const double xn = x_norm();
+    int best_id = -1;
+    double best = 0.0;
+    for (int k = 0; k < m_; ++k) {
+      if (row_kind_[k] != kNormal) continue;
+      const double v = row_value_[k];
+      const double lo = lbn_[k], hi = ubn_[k];
+      if (lo - v > best && !is_active_[2 * k] && lo - v > tol * (std::abs(lo) + xn)) {
+        best = lo - v;
+        best_id = 2 * k;
+      } else if (v - hi > best && !is_active_[2 * k + 1] && v - hi > tol * (std::abs(hi) + xn)) {
+        best = v - hi;
+        best_id = 2 * k + 1;
+      }
+    }
+    for (int j = 0; j < n_; ++j) {
+      if (bound_kind_[j] != kNormal) continue;
+      const double v = dense_pos_[j] >= 0 ? xd_[dense_pos_[j]] : x_[j];
+      const double lo = p.lb[j], hi = p.ub[j];
+      const int id = m2 + 2 * j;
+      if (lo - v > best && !is_active_[id] && lo - v > tol * (std::abs(lo) + xn)) {
+        best = lo - v;
+        best_id = id;
+      } else if (v - hi > best && !is_active_[id + 1] && v - hi > tol * (std::abs(hi) + xn)) {
+        best = v - hi;
+        best_id = id + 1;
+      }
+    }
+    if (best_id < 0) return Outcome::ok;
+
+    const int id = best_id;
+    const double b = rhs(id);
+    double s = value(id) - b;
+    double u_new = 0.0;
+    for (;;) {
+      if (iterations_ >= max_iter_) return Outcome::max_iterations;
+      compute_directions(id);
+      // Dual step limit: the first active inequality whose multiplier reaches zero.
+      double t1 = kInf;
+      int leave = -1;
+      for (int i = 0; i < q_; ++i) {
+        if (act_eq_[i] || !(r_[i] > 0.0)) continue;
+        const double ratio = u_[i] / r_[i];
+        if (ratio < t1) {
+          t1 = ratio;
+          leave = i;
+        }
+      }
+      const double t2 = dependent_ ? kInf : -s / ztn_;
+      if (t1 == kInf && t2 == kInf) return Outcome::infeasible;
+      ++iterations_;
+      if (dependent_) {  // no primal direction: move the multipliers only
+        u_.head(q_) -= t1 * r_.head(q_);
+        u_new += t1;
+        drop_active(leave);
+        continue;
+      }
+      const double t = std::min(t1, t2);
+      if (!std::isfinite(t) || !std::isfinite(ztn_)) return Outcome::numerical_error;
+      step_primal(t);
+      if (q_ > 0) u_.head(q_) -= t * r_.head(q_);
+      u_new += t;
+      if (t2 <= t1) {
+        add_active(id, u_new, false);
+        break;
+      }
+      drop_active(leave);
+      s = value(id) - b;
+    }
+  }
+}
+
+void DualActiveSet::scatter_x(Eigen::Ref<VectorX> x) const noexcept {
+  for (int i = 0; i < nd_; ++i) x[dense_idx_[i]] = xd_[i];
+  for (int s = 0; s < n_sep_; ++s) x[sep_list_[s]] = x_[sep_list_[s]];
+}
+
+// ||Hx + g - sum_i u_i n_i||_inf in the problem's own units.
+double DualActiveSet::stationarity(const Problem& p, const Eigen::Ref<const VectorX>& x) noexcept {
+  auto grad = grad_.head(n_);
+  if (dense_prefix_) {
+    if (nd_ > 0) grad.head(nd_).noalias() = p.H.topLeftCorner(nd_, nd_) * x.head(nd_);
+    for (int s = 0; s < n_sep_; ++s) grad[sep_list_[s]] = sep_h_[sep_list_[s]] * x[sep_list_[s]];
+  } else {
+    grad.noalias() = p.H * x;
+  }
+  grad += p.g;
+  const int m2 = 2 * m_;
+  for (int i = 0; i < q_; ++i) {
+    const int id = act_id_[i];
+    const double sign = (id & 1) ? -1.0 : 1.0;
+    if (id < m2) {
+      const int k = id >> 1;
+      grad -= (sign * u_[i] * row_scale_[k]) * p.A.row(k).transpose();
+    } else {
+      grad[(id - m2) >> 1] -= sign * u_[i];
+    }
+  }
+  return grad.lpNorm<Eigen::Infinity>();
+}
+
+SolveInfo DualActiveSet::solve(const Problem& p, Eigen::Ref<VectorX> x) noexcept {
+  SolveInfo info;
+  problem_ = &p;
+  iterations_ = 0;
+  warm_used_ = false;
+  max_iter_ = opt_.max_iterations;
+  clear_working_set();
+
+  auto finish = [&](SolverStatus status) {
+    info.status = status;
+    info.iterations = iterations_;
+    problem_ = nullptr;
+    return info;
+  };
+
+  if (!analyse(p)) {
+    nd_ = 0;
+    neff_ = 0;
+    return finish(SolverStatus::infeasible);
+  }
+  if (!factorise(p)) {
+    neff_ = nd_;
+    return finish(SolverStatus::numerical_error);
+  }
+  cold_start(p);
+
+  const int m2 = 2 * m_;
+  auto add_equalities = [&]() -> Outcome {
+    for (int k = 0; k < m_; ++k) {
+      if (row_kind_[k] != kEquality) continue;
+      const Outcome o = force_add(2 * k, true);
+      if (o != Outcome::ok) return o;
+    }
+    for (int j = 0; j < n_; ++j) {
+      if (bound_kind_[j] != kEquality) continue;
+      const Outcome o = force_add(m2 + 2 * j, true);
+      if (o != Outcome::ok) return o;
+    }
+    return Outcome::ok;
+  };
+
+  Outcome outcome = add_equalities();
+  if (outcome == Outcome::ok && opt_.warm_start && warm_count_ > 0) {
+    const int q_eq = q_;
+    for (int w = 0; w < warm_count_; ++w) {
+      const int id = warm_ids_[w];
+      if (is_active_[id]) continue;
+      if (id < m2) {
+        const int k = id >> 1;
+        if (row_kind_[k] != kNormal) continue;
+        if ((id & 1) ? !(ubn_[k] < kInf) : !(lbn_[k] > -kInf)) continue;
+      } else {
+        const int j = (id - m2) >> 1;
+        if (bound_kind_[j] != kNormal) continue;
+        if ((id & 1) ? !is_upper_finite(p.ub[j]) : !is_lower_finite(p.lb[j])) continue;
+      }
+      force_add(id, false);
+    }
+    // The warm point is a valid start only if every inequality multiplier is non-negative.
+    double umax = 0.0;
+    for (int i = q_eq; i < q_; ++i) umax = std::max(umax, std::abs(u_[i]));
+    bool dual_feasible = true;
+    for (int i = q_eq; i < q_; ++i) {
+      if (u_[i] < 0.0) {
+        if (u_[i] < -1e3 * kEps * umax) {
+          dual_feasible = false;
+          break;
+        }
+        u_[i] = 0.0;
+      }
+    }
+    if (dual_feasible) {
+      warm_used_ = true;
+    } else {
+      cold_start(p);
+      outcome = add_equalities();
+    }
+  }
+  if (outcome == Outcome::ok) outcome = iterate();
+
+  scatter_x(x);
+  switch (outcome) {
+    case Outcome::ok: {
+      info.kkt_residual = stationarity(p, x);
+      warm_count_ = 0;
+      for (int i = 0; i < q_; ++i)
+        if (!act_eq_[i]) warm_ids_[warm_count_++] = act_id_[i];
+      if (!x.allFinite()) return finish(SolverStatus::numerical_error);
+      return finish(SolverStatus::optimal);
+    }
+    case Outcome::infeasible:
+      warm_count_ = 0;
+      return finish(SolverStatus::infeasible);
+    case Outcome::max_iterations:
+      warm_count_ = 0;
+      return finish(SolverStatus::max_iterations);
+    case Outcome::numerical_error:
+      break;
+  }
+  warm_count_ = 0;
+  return finish(SolverStatus::numerical_error);
+}
+
+}  // namespace vfkit::qp

@@ -1,0 +1,128 @@
+#pragma once
+/// @file dual_active_set.h
+/// Goldfarb-Idnani dual active-set method for small dense strictly convex QPs
+///
+///     min 0.5 x'Hx + g'x   s.t.  lbA <= A x <= ubA,  lb <= x <= ub,
+///
+/// with the structure of vfkit's problems exploited (see README.md for the derivation):
+///  - every constraint (a side of a row, a side of a bound) is normalised to unit length, so
+///    violations, tolerances and step tests are relative and the same at 1e-3 (radians) scale
+///    as at unit scale;
+///  - simple bounds are never turned into rows: their normal is a unit vector, so J'n is a row
+///    of J and their residual is one subtraction;
+///  - separable variables (a column of A with at most one nonzero and no off-diagonal H entry:
+///    the slacks of soft fixtures) are kept out of the factorisation. They enter the working
+///    space only when a constraint involving them becomes active, so a soft problem with 7 dq,
+///    32 slacks and 3 active rows works in 10 dimensions, not 39;
+///  - the previous call's active set is re-added first (warm start), with a cold fallback if
+///    the multipliers it yields are not dual feasible.
+///
+/// configure() allocates everything; solve() allocates nothing.
+
+#include <vector>
+
+#include "vfkit/solver.h"
+
+namespace vfkit::qp {
+
+struct DualActiveSetOptions {
+  int max_iterations = 1000;      ///< active-set changes (additions + removals) per solve
+  double tolerance = 1e-12;       ///< relative feasibility tolerance of a normalised constraint
+  bool warm_start = true;         ///< start from the previous optimal active set
+  bool exploit_structure = true;  ///< eliminate separable (slack) variables from the factorisation
+};
+
+class DualActiveSet {
+ public:
+  explicit DualActiveSet(const DualActiveSetOptions& options = {}) : opt_(options) {}
+
+  /// Sizes every buffer for n variables and m rows. May allocate.
+  void configure(int n, int m);
+  /// Solves the linear part of `problem` (shape must match configure). No allocation.
+  SolveInfo solve(const Problem& problem, Eigen::Ref<VectorX> x) noexcept;
+  /// Forgets the warm-start active set.
+  void reset() noexcept { warm_count_ = 0; }
+
+  /// Diagnostics of the last solve (for tests and benchmarks).
+  int last_active_count() const noexcept { return q_; }
+  int last_working_dimension() const noexcept { return neff_; }
+  int last_dense_dimension() const noexcept { return nd_; }
+  bool last_warm_started() const noexcept { return warm_used_; }
+
+ private:
+  enum class Outcome { ok, infeasible, max_iterations, numerical_error };
+  enum Kind : char { kNormal = 0, kEquality = 1, kSkip = 2 };
+
+  // Problem set-up for this call.
+  bool analyse(const Problem& p) noexcept;
+  bool factorise(const Problem& p) noexcept;
+  void cold_start(const Problem& p) noexcept;
+  void clear_working_set() noexcept;
+
+  // Constraint ids: rows 2k (lower side, normal +a) and 2k+1 (upper side, normal -a);
+  // bounds 2m + 2j (lower) and 2m + 2j + 1 (upper).
+  double value(int id) const noexcept;       ///< n'x of the normalised constraint
+  double rhs(int id) const noexcept;         ///< its normalised right-hand side b (n'x >= b)
+  void activate(int j) noexcept;             ///< brings separable variable j into the working space
+  void compute_directions(int id) noexcept;  ///< d = J'n, z = J2 d2, r = R^-1 d1
+  double normal_dot_z(int id) const noexcept;
+  void step_primal(double t) noexcept;
+  void add_active(int id, double multiplier, bool equality) noexcept;
+  void drop_active(int position) noexcept;
+  Outcome force_add(int id, bool equality) noexcept;
+  Outcome iterate() noexcept;
+  double x_norm() const noexcept;
+  void scatter_x(Eigen::Ref<VectorX> x) const noexcept;
+  double stationarity(const Problem& p, const Eigen::Ref<const VectorX>& x) noexcept;
+
+  DualActiveSetOptions opt_;
+  int n_ = 0, m_ = 0;
+  int max_iter_ = 0;
+  int iterations_ = 0;
+  const Problem* problem_ = nullptr;  // during solve()
+
+  // Structure (per solve).
+  int nd_ = 0;                      // dense variables
+  std::vector<int> dense_idx_;      // nd_: original index of dense variable i
+  std::vector<int> dense_pos_;      // n: position among dense variables or -1
+  std::vector<int> sep_row_;        // n: row of a separable variable (-1: none or dense)
+  std::vector<int> row_sep_first_;  // m: first separable variable in a row (-1: none)
+  std::vector<int> sep_next_;       // n: next separable variable in the same row
+  VectorX sep_coef_;                // n: normalised coefficient of a separable variable
+  VectorX sep_h_;                   // n: H(j,j) of a separable variable
+  std::vector<int> sep_list_;       // the separable variables
+  int n_sep_ = 0;
+  bool dense_prefix_ = true;  // dense variables are exactly 0..nd_-1
+
+  // Normalised rows.
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Ad_;  // m x nd
+  VectorX row_scale_;             // m: 1/||row|| (0 for an empty row)
+  VectorX lbn_, ubn_;             // m: normalised bounds (+-inf kept as +-inf)
+  std::vector<char> row_kind_;    // m: Kind of each row
+  std::vector<char> bound_kind_;  // n: Kind of each variable's bounds
+  VectorX row_value_;             // m
+
+  // Factorisation and GI state.
+  MatrixX L_;        // n x n: Cholesky factor of H_DD (lower)
+  MatrixX J_;        // n x n: J = L^-T Q over the working coordinates
+  MatrixX R_;        // n x n: upper triangular
+  VectorX gd_, xd_;  // dense gradient and iterate (nd)
+  VectorX x_;        // n: iterate in original indexing (separable entries live here)
+  VectorX d_, z_, r_, u_, grad_;
+  int neff_ = 0;           // working dimension
+  std::vector<int> wmap_;  // n: working coordinate of a separable variable (-1: not in)
+  std::vector<int> wvar_;  // n: original variable of a working coordinate
+  int q_ = 0;
+  std::vector<int> act_id_;
+  std::vector<char> act_eq_;
+  std::vector<char> is_active_;  // 2m + 2n
+  double ztn_ = 0.0;
+  bool dependent_ = false;
+
+  // Warm start.
+  std::vector<int> warm_ids_;
+  int warm_count_ = 0;
+  bool warm_used_ = false;
+};
+
+}  // namespace vfkit::qp

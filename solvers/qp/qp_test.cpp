@@ -1,0 +1,173 @@
+#include <cmath>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "allocation_counter.h"
+#include "conformance_suite.h"
+#include "dual_active_set.h"
+#include "vfkit/errors.h"
+#include "vfkit/plugin_registry.h"
+
+namespace vfkit {
+namespace {
+
+using conformance::make_chain;
+using conformance::make_hard_one_frame;
+using conformance::make_soft_two_frame;
+
+// The shared conformance set, with the default parameters and with every shortcut disabled
+// (dense factorisation of all variables, no warm start), so both code paths meet the targets.
+VFKIT_QP_CONFORMANCE(QpConformance, "qp", Json::object(), {});
+VFKIT_QP_CONFORMANCE(QpDenseColdConformance, "qp",
+                     (Json{{"exploit_structure", false}, {"warm_start", false}}), {});
+
+PluginPtr<Solver> make_qp(const PluginRegistry& registry, const Json& params = Json::object()) {
+  return registry.create_solver("qp", params, {});
+}
+
+TEST(Qp, RejectsNonlinearConstraintsAtConfigure) {
+  PluginRegistry registry;
+  auto solver = make_qp(registry);
+  EXPECT_FALSE(solver->supports_nonlinear());
+  try {
+    solver->configure(ProblemShape{.n_dq = 3, .n_slack = 0, .m_linear = 1, .m_nonlinear = 2});
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("nonlinear"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Qp, RejectsBadParametersWithTheirName) {
+  PluginRegistry registry;
+  try {
+    make_qp(registry, Json{{"max_iterations", 0}});
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.path(), "max_iterations") << e.what();
+  }
+  try {
+    make_qp(registry, Json{{"tolerence", 1e-9}});
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("tolerence"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Qp, SolveAllocatesNothing) {
+  PluginRegistry registry;
+  for (const Problem& p :
+       {make_hard_one_frame(16, 4u), make_soft_two_frame(16, 5u), make_soft_two_frame(32, 6u),
+        make_chain(100, 32, 7u), conformance::without_slack_links(make_soft_two_frame(16, 8u))}) {
+    for (bool warm : {true, false}) {
+      auto solver = make_qp(registry, Json{{"warm_start", warm}});
+      solver->configure(p.shape);
+      VectorX x = VectorX::Zero(p.shape.n());
+      ASSERT_EQ(solver->solve(p, x).status, SolverStatus::optimal);
+      Problem next = make_soft_two_frame(16, 5u, 0.01);
+      if (p.shape == next.shape) {
+        ASSERT_EQ(solver->solve(next, x).status, SolverStatus::optimal);
+      }
+      testing::AllocationScope scope;
+      const SolveInfo info = solver->solve(p, x);
+      EXPECT_EQ(scope.allocations(), 0u) << "n = " << p.shape.n() << ", warm = " << warm;
+      EXPECT_EQ(info.status, SolverStatus::optimal);
+    }
+  }
+}
+
+TEST(Qp, ReportsIterationsAndStationarityResidual) {
+  PluginRegistry registry;
+  auto solver = make_qp(registry);
+  const Problem p = make_soft_two_frame(16, 3u);
+  solver->configure(p.shape);
+  VectorX x = VectorX::Zero(p.shape.n());
+  const SolveInfo info = solver->solve(p, x);
+  ASSERT_EQ(info.status, SolverStatus::optimal);
+  EXPECT_GT(info.iterations, 0);
+  // The residual is in the units of the gradient: tiny against |Hx| + |g|.
+  const double scale = (p.H * x).lpNorm<Eigen::Infinity>() + p.g.lpNorm<Eigen::Infinity>();
+  EXPECT_LE(info.kkt_residual, 1e-12 * scale);
+  EXPECT_GE(info.kkt_residual, 0.0);
+  EXPECT_GT(info.solve_time_us, 0.0);
+}
+
+TEST(Qp, IterationCapReturnsMaxIterationsNotOptimal) {
+  PluginRegistry registry;
+  auto solver = make_qp(registry, Json{{"max_iterations", 1}, {"warm_start", false}});
+  const Problem p = make_soft_two_frame(16, 3u);
+  solver->configure(p.shape);
+  VectorX x = VectorX::Zero(p.shape.n());
+  EXPECT_EQ(solver->solve(p, x).status, SolverStatus::max_iterations);
+}
+
+TEST(Qp, NonConvexHessianIsANumericalError) {
+  PluginRegistry registry;
+  auto solver = make_qp(registry);
+  Problem p;
+  p.resize(ProblemShape{.n_dq = 2, .n_slack = 0, .m_linear = 0, .m_nonlinear = 0});
+  p.H << 1.0, 2.0, 2.0, 1.0;  // eigenvalues 3 and -1
+  p.g << 1.0, 0.0;
+  p.lb.setConstant(-1.0);
+  p.ub.setConstant(1.0);
+  solver->configure(p.shape);
+  VectorX x = VectorX::Zero(2);
+  EXPECT_EQ(solver->solve(p, x).status, SolverStatus::numerical_error);
+}
+
+// A slowly varying 1 kHz sequence: the warm-started solver must return the cold answers and
+// spend fewer active-set changes on them.
+TEST(Qp, WarmStartGivesColdAnswersWithFewerIterations) {
+  PluginRegistry registry;
+  auto warm = make_qp(registry);
+  auto cold = make_qp(registry, Json{{"warm_start", false}});
+  const Problem first = make_soft_two_frame(16, 11u);
+  warm->configure(first.shape);
+  cold->configure(first.shape);
+  VectorX xw = VectorX::Zero(first.shape.n()), xc = xw;
+  long warm_iterations = 0, cold_iterations = 0;
+  for (int cycle = 0; cycle < 300; ++cycle) {
+    const Problem p = make_soft_two_frame(16, 11u, 1e-3 * cycle);
+    const SolveInfo iw = warm->solve(p, xw);
+    const SolveInfo ic = cold->solve(p, xc);
+    ASSERT_EQ(iw.status, SolverStatus::optimal) << "cycle " << cycle;
+    ASSERT_EQ(ic.status, SolverStatus::optimal) << "cycle " << cycle;
+    ASSERT_LE((xw - xc).lpNorm<Eigen::Infinity>(), 1e-12 * xc.lpNorm<Eigen::Infinity>())
+        << "cycle " << cycle;
+    warm_iterations += iw.iterations;
+    cold_iterations += ic.iterations;
+  }
+  EXPECT_LT(warm_iterations, cold_iterations);
+}
+
+TEST(DualActiveSet, KeepsSlacksOutOfTheFactorisation) {
+  const Problem p = make_soft_two_frame(16, 2u);
+  qp::DualActiveSet linked, dump, dense({.exploit_structure = false});
+  for (qp::DualActiveSet* s : {&linked, &dump, &dense}) s->configure(p.shape.n(), 32);
+  VectorX x1 = VectorX::Zero(39), x2 = x1, x3 = x1;
+  ASSERT_EQ(linked.solve(p, x1).status, SolverStatus::optimal);
+  ASSERT_EQ(dump.solve(conformance::without_slack_links(p), x2).status, SolverStatus::optimal);
+  ASSERT_EQ(dense.solve(p, x3).status, SolverStatus::optimal);
+  EXPECT_EQ(linked.last_dense_dimension(), 7);
+  EXPECT_EQ(dump.last_dense_dimension(), 7) << "slacks recognised in a plain QP";
+  EXPECT_EQ(dense.last_dense_dimension(), 39);
+  EXPECT_LT(linked.last_working_dimension(), 39);
+  EXPECT_LE((x1 - x2).lpNorm<Eigen::Infinity>(), 1e-15);
+  EXPECT_LE((x1 - x3).lpNorm<Eigen::Infinity>(), 1e-12 * x3.lpNorm<Eigen::Infinity>());
+}
+
+TEST(DualActiveSet, CoupledSlackIsTreatedAsDense) {
+  Problem p = make_soft_two_frame(4, 2u);
+  p.H(0, 8) = p.H(8, 0) = 1e-3;  // slack 1 now couples with dq 0
+  qp::DualActiveSet s;
+  s.configure(p.shape.n(), p.shape.m_linear);
+  VectorX x = VectorX::Zero(p.shape.n());
+  ASSERT_EQ(s.solve(p, x).status, SolverStatus::optimal);
+  EXPECT_EQ(s.last_dense_dimension(), 8);
+  const conformance::KktReport kkt = conformance::kkt_certificate(p, x);
+  EXPECT_LE(kkt.gap, 1e-9);
+  EXPECT_LE(kkt.primal, 1e-9);
+}
+
+}  // namespace
+}  // namespace vfkit

@@ -1,0 +1,129 @@
+// Google Benchmark program for the `qp` solver plugin on the problems of issue 5's targets:
+//   hard, one frame, N = 16        7 variables, 16 rows
+//   soft, two frames, N = 16      39 variables (7 dq + 32 slacks), 32 rows
+//   soft, two frames, N = 32      71 variables, 64 rows
+//   100-DoF chain                100 variables, 32 rows
+//   warm start over a slowly varying 1000-cycle sequence (1 kHz, phase step 1e-3)
+// Each benchmark cycles through a recorded sequence of problems (different Jacobians and user
+// motions), so the median is over problems, not one problem solved repeatedly. Run with
+//   build/bin/qp_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+// The solver is loaded through the plugin registry and called through Solver::solve, as the
+// controller calls it (input checks and timing included).
+
+#include <functional>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "qp_problems.h"
+#include "vfkit/plugin_registry.h"
+
+namespace {
+
+using namespace vfkit;
+
+std::vector<Problem> sequence(const std::function<Problem(double)>& make, int count) {
+  std::vector<Problem> out;
+  out.reserve(static_cast<std::size_t>(count));
+  for (int i = 0; i < count; ++i) out.push_back(make(1e-3 * i));
+  return out;
+}
+
+const PluginRegistry& registry() {
+  static const PluginRegistry r;
+  return r;
+}
+
+void run(benchmark::State& state, const std::vector<Problem>& problems, const Json& params) {
+  PluginPtr<Solver> solver = registry().create_solver("qp", params, {});
+  solver->configure(problems.front().shape);
+  VectorX x = VectorX::Zero(problems.front().shape.n());
+  std::size_t i = 0;
+  long iterations = 0, solves = 0, failures = 0;
+  for (auto _ : state) {
+    const SolveInfo info = solver->solve(problems[i], x);
+    benchmark::DoNotOptimize(x.data());
+    iterations += info.iterations;
+    failures += info.status != SolverStatus::optimal;
+    ++solves;
+    if (++i == problems.size()) i = 0;
+  }
+  state.counters["iterations"] = static_cast<double>(iterations) / static_cast<double>(solves);
+  state.counters["failures"] = static_cast<double>(failures);
+}
+
+const Json kCold = {{"warm_start", false}};
+const Json kWarm = {{"warm_start", true}};
+const Json kColdDense = {{"warm_start", false}, {"exploit_structure", false}};
+
+// Cold solves over problems from many configurations (phases 0.1 apart, seeds varying).
+std::vector<Problem> scattered(const std::function<Problem(unsigned, double)>& make, int count) {
+  std::vector<Problem> out;
+  for (int i = 0; i < count; ++i) out.push_back(make(100u + static_cast<unsigned>(i), 0.1 * i));
+  return out;
+}
+
+void BM_HardOneFrameN16_Cold(benchmark::State& state) {
+  static const auto problems = scattered(
+      [](unsigned s, double ph) { return conformance::make_hard_one_frame(16, s, ph); }, 200);
+  run(state, problems, kCold);
+}
+void BM_SoftTwoFrameN16_Cold(benchmark::State& state) {
+  static const auto problems = scattered(
+      [](unsigned s, double ph) { return conformance::make_soft_two_frame(16, s, ph); }, 200);
+  run(state, problems, kCold);
+}
+void BM_SoftTwoFrameN16_ColdNoStructure(benchmark::State& state) {
+  static const auto problems = scattered(
+      [](unsigned s, double ph) { return conformance::make_soft_two_frame(16, s, ph); }, 200);
+  run(state, problems, kColdDense);
+}
+void BM_SoftTwoFrameN16_ColdDump(benchmark::State& state) {
+  static const auto problems = scattered(
+      [](unsigned s, double ph) {
+        return conformance::without_slack_links(conformance::make_soft_two_frame(16, s, ph));
+      },
+      200);
+  run(state, problems, kCold);
+}
+void BM_SoftTwoFrameN32_Cold(benchmark::State& state) {
+  static const auto problems = scattered(
+      [](unsigned s, double ph) { return conformance::make_soft_two_frame(32, s, ph); }, 100);
+  run(state, problems, kCold);
+}
+void BM_Chain100Dof32Rows_Cold(benchmark::State& state) {
+  static const auto problems =
+      scattered([](unsigned s, double ph) { return conformance::make_chain(100, 32, s, ph); }, 50);
+  run(state, problems, kCold);
+}
+
+// The 1000-cycle slowly varying sequences, solved in order, cold and warm.
+const std::vector<Problem>& hard_sequence() {
+  static const auto p =
+      sequence([](double ph) { return conformance::make_hard_one_frame(16, 21u, ph); }, 1000);
+  return p;
+}
+const std::vector<Problem>& soft_sequence() {
+  static const auto p =
+      sequence([](double ph) { return conformance::make_soft_two_frame(16, 22u, ph); }, 1000);
+  return p;
+}
+void BM_HardOneFrameN16_Sequence_Cold(benchmark::State& s) { run(s, hard_sequence(), kCold); }
+void BM_HardOneFrameN16_Sequence_Warm(benchmark::State& s) { run(s, hard_sequence(), kWarm); }
+void BM_SoftTwoFrameN16_Sequence_Cold(benchmark::State& s) { run(s, soft_sequence(), kCold); }
+void BM_SoftTwoFrameN16_Sequence_Warm(benchmark::State& s) { run(s, soft_sequence(), kWarm); }
+
+BENCHMARK(BM_HardOneFrameN16_Cold);
+BENCHMARK(BM_SoftTwoFrameN16_Cold);
+BENCHMARK(BM_SoftTwoFrameN16_ColdDump);
+BENCHMARK(BM_SoftTwoFrameN16_ColdNoStructure);
+BENCHMARK(BM_SoftTwoFrameN32_Cold);
+BENCHMARK(BM_Chain100Dof32Rows_Cold);
+BENCHMARK(BM_HardOneFrameN16_Sequence_Cold);
+BENCHMARK(BM_HardOneFrameN16_Sequence_Warm);
+BENCHMARK(BM_SoftTwoFrameN16_Sequence_Cold);
+BENCHMARK(BM_SoftTwoFrameN16_Sequence_Warm);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,14 @@
+# The shared solver conformance suite (qp_problems.h, conformance_suite.h) as a static library.
+# A solver folder includes this file and links `vfkit_conformance` to its test:
+#   include(${PROJECT_SOURCE_DIR}/tests/conformance/conformance.cmake)
+#   vfkit_add_plugin(<id> KIND solver SOURCES ... TEST <id>_test.cpp TEST_LINK vfkit_conformance)
+include_guard(GLOBAL)
+
+if(NOT TARGET GTest::gtest)
+  find_package(GTest REQUIRED)
+endif()
+add_library(vfkit_conformance STATIC
+  ${CMAKE_CURRENT_LIST_DIR}/qp_problems.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/conformance_suite.cpp)
+target_include_directories(vfkit_conformance PUBLIC ${CMAKE_CURRENT_LIST_DIR})
+target_link_libraries(vfkit_conformance PUBLIC vfkit::core GTest::gtest)
