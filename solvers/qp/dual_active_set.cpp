@@ -71,29 +71,34 @@ bool DualActiveSet::analyse(const Problem& p) noexcept {
   nd_ = 0;
   n_sep_ = 0;
   std::fill(row_sep_first_.begin(), row_sep_first_.end(), -1);
+  // A sum of absolute values is zero exactly when every term is: vectorised, and exact.
+  auto all_zero_except = [](const auto& col, int skip) {
+    const Eigen::Index size = col.size();
+    return (skip <= 0 || col.head(skip).cwiseAbs().sum() == 0.0) &&
+           (skip + 1 >= size || col.tail(size - skip - 1).cwiseAbs().sum() == 0.0);
+  };
+  const bool hinted = !p.slacks.empty();
   for (int j = 0; j < n_; ++j) {
     int row = -1;
-    bool separable = opt_.exploit_structure && H(j, j) > 0.0;
+    bool separable = opt_.exploit_structure && H(j, j) > 0.0 && all_zero_except(H.col(j), j);
     if (separable) {
-      const double* hc = H.col(j).data();
-      for (int i = 0; i < n_; ++i) {
-        if (i != j && hc[i] != 0.0) {
-          separable = false;
-          break;
-        }
-      }
-    }
-    if (separable) {
-      const double* ac = A.col(j).data();
-      for (int k = 0; k < m_; ++k) {
-        if (ac[k] != 0.0) {
-          if (row >= 0) {
-            separable = false;
+      // The slack links say which row to look at; without them, find the first non-zero.
+      const int s = j - p.shape.n_dq;
+      if (hinted && s >= 0 && !p.slacks[static_cast<std::size_t>(s)].nonlinear &&
+          p.slacks[static_cast<std::size_t>(s)].row >= 0 &&
+          p.slacks[static_cast<std::size_t>(s)].row < m_ &&
+          A(p.slacks[static_cast<std::size_t>(s)].row, j) != 0.0) {
+        row = p.slacks[static_cast<std::size_t>(s)].row;
+      } else {
+        const double* ac = A.col(j).data();
+        for (int k = 0; k < m_; ++k) {
+          if (ac[k] != 0.0) {
+            row = k;
             break;
           }
-          row = k;
         }
       }
+      separable = row < 0 || all_zero_except(A.col(j), row);
     }
     if (separable) {
       dense_pos_[j] = -1;
@@ -295,7 +300,7 @@ void DualActiveSet::add_active(int id, double multiplier, bool equality) noexcep
     const double b = d_[j];
     if (b == 0.0) continue;
     const double a = d_[j - 1];
-    const double h = std::hypot(a, b);
+    const double h = std::sqrt(a * a + b * b);
     const double c = a / h, s = b / h;
     d_[j - 1] = h;
     d_[j] = 0.0;
@@ -329,7 +334,7 @@ void DualActiveSet::drop_active(int position) noexcept {
   for (int i = position; i < q_; ++i) {
     const double a = R_(i, i), b = R_(i + 1, i);
     if (b == 0.0) continue;
-    const double h = std::hypot(a, b);
+    const double h = std::sqrt(a * a + b * b);
     const double c = a / h, s = b / h;
     R_(i, i) = h;
     R_(i + 1, i) = 0.0;

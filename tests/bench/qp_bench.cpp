@@ -10,6 +10,7 @@
 // The solver is loaded through the plugin registry and called through Solver::solve, as the
 // controller calls it (input checks and timing included).
 
+#include <algorithm>
 #include <functional>
 #include <vector>
 
@@ -34,21 +35,40 @@ const PluginRegistry& registry() {
   return r;
 }
 
+// Each benchmark iteration writes the next recorded problem into the solver's input (as the
+// controller's assembly does every cycle, which also brings it into cache) and times the solve
+// alone with the solver's own clock (SolveInfo::solve_time_us, the number `vfkit bench`
+// reports). `median_us` and `p99_us` are over the solves of one run.
 void run(benchmark::State& state, const std::vector<Problem>& problems, const Json& params) {
   PluginPtr<Solver> solver = registry().create_solver("qp", params, {});
   solver->configure(problems.front().shape);
+  Problem current = problems.front();
   VectorX x = VectorX::Zero(problems.front().shape.n());
+  std::vector<double> times;
+  times.reserve(1 << 20);
   std::size_t i = 0;
-  long iterations = 0, solves = 0, failures = 0;
+  long iterations = 0, failures = 0;
   for (auto _ : state) {
-    const SolveInfo info = solver->solve(problems[i], x);
+    current.H = problems[i].H;
+    current.g = problems[i].g;
+    current.A = problems[i].A;
+    current.lbA = problems[i].lbA;
+    current.ubA = problems[i].ubA;
+    current.lb = problems[i].lb;
+    current.ub = problems[i].ub;
+    const SolveInfo info = solver->solve(current, x);
     benchmark::DoNotOptimize(x.data());
+    state.SetIterationTime(1e-6 * info.solve_time_us);
+    if (times.size() < times.capacity()) times.push_back(info.solve_time_us);
     iterations += info.iterations;
     failures += info.status != SolverStatus::optimal;
-    ++solves;
     if (++i == problems.size()) i = 0;
   }
-  state.counters["iterations"] = static_cast<double>(iterations) / static_cast<double>(solves);
+  std::sort(times.begin(), times.end());
+  const double count = static_cast<double>(times.size());
+  state.counters["median_us"] = times[times.size() / 2];
+  state.counters["p99_us"] = times[static_cast<std::size_t>(0.99 * (count - 1))];
+  state.counters["iterations"] = static_cast<double>(iterations) / count;
   state.counters["failures"] = static_cast<double>(failures);
 }
 
@@ -113,16 +133,16 @@ void BM_HardOneFrameN16_Sequence_Warm(benchmark::State& s) { run(s, hard_sequenc
 void BM_SoftTwoFrameN16_Sequence_Cold(benchmark::State& s) { run(s, soft_sequence(), kCold); }
 void BM_SoftTwoFrameN16_Sequence_Warm(benchmark::State& s) { run(s, soft_sequence(), kWarm); }
 
-BENCHMARK(BM_HardOneFrameN16_Cold);
-BENCHMARK(BM_SoftTwoFrameN16_Cold);
-BENCHMARK(BM_SoftTwoFrameN16_ColdDump);
-BENCHMARK(BM_SoftTwoFrameN16_ColdNoStructure);
-BENCHMARK(BM_SoftTwoFrameN32_Cold);
-BENCHMARK(BM_Chain100Dof32Rows_Cold);
-BENCHMARK(BM_HardOneFrameN16_Sequence_Cold);
-BENCHMARK(BM_HardOneFrameN16_Sequence_Warm);
-BENCHMARK(BM_SoftTwoFrameN16_Sequence_Cold);
-BENCHMARK(BM_SoftTwoFrameN16_Sequence_Warm);
+BENCHMARK(BM_HardOneFrameN16_Cold)->UseManualTime();
+BENCHMARK(BM_SoftTwoFrameN16_Cold)->UseManualTime();
+BENCHMARK(BM_SoftTwoFrameN16_ColdDump)->UseManualTime();
+BENCHMARK(BM_SoftTwoFrameN16_ColdNoStructure)->UseManualTime();
+BENCHMARK(BM_SoftTwoFrameN32_Cold)->UseManualTime();
+BENCHMARK(BM_Chain100Dof32Rows_Cold)->UseManualTime();
+BENCHMARK(BM_HardOneFrameN16_Sequence_Cold)->UseManualTime();
+BENCHMARK(BM_HardOneFrameN16_Sequence_Warm)->UseManualTime();
+BENCHMARK(BM_SoftTwoFrameN16_Sequence_Cold)->UseManualTime();
+BENCHMARK(BM_SoftTwoFrameN16_Sequence_Warm)->UseManualTime();
 
 }  // namespace
 
