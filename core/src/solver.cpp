@@ -52,7 +52,12 @@ void Solver::configure(const ProblemShape& shape) {
 
 namespace {
 
-bool all_finite(const Eigen::Ref<const MatrixX>& m) noexcept { return m.allFinite(); }
+// x * 0 is 0 for finite x and NaN for inf or NaN, so the sum is 0 exactly when every entry is
+// finite. Unlike Eigen's allFinite() (a non-vectorised comparison of x - x) it vectorises:
+// this check is a quarter of a small QP solve otherwise.
+bool all_finite(const Eigen::Ref<const MatrixX>& m) noexcept {
+  return (m.array() * 0.0).sum() == 0.0;
+}
 
 // Bounds may be infinite but never NaN, and lower must not exceed upper.
 bool bounds_ok(const VectorX& lower, const VectorX& upper) noexcept {
