@@ -16,6 +16,36 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 constexpr double kDependence = 1e3 * kEps;
 
 bool is_lower_finite(double v) noexcept { return v > -kInfinity; }
+
+// X = L^-1 for lower-triangular L (the strict upper part of X is set to zero), in n^3/3 flops:
+// a triangular solve against the identity would take n^3. Recursive on halves,
+// inv([L11 0; L21 L22]) = [X11 0; -X22 L21 X11  X22], so the bulk is in Eigen's
+// triangular-times-general products; T is scratch of at least n x n.
+void invert_lower(const Eigen::Ref<const MatrixX>& L, Eigen::Ref<MatrixX> X,
+                  Eigen::Ref<MatrixX> T) noexcept {
+  const Eigen::Index n = L.rows();
+  if (n <= 24) {
+    for (Eigen::Index c = 0; c < n; ++c) {
+      for (Eigen::Index i = 0; i < c; ++i) X(i, c) = 0.0;
+      X(c, c) = 1.0 / L(c, c);
+      for (Eigen::Index i = c + 1; i < n; ++i) {
+        double s = 0.0;
+        for (Eigen::Index k = c; k < i; ++k) s += L(i, k) * X(k, c);
+        X(i, c) = -s / L(i, i);
+      }
+    }
+    return;
+  }
+  const Eigen::Index h = n / 2, r = n - h;
+  invert_lower(L.topLeftCorner(h, h), X.topLeftCorner(h, h), T);
+  invert_lower(L.bottomRightCorner(r, r), X.bottomRightCorner(r, r), T);
+  auto Tb = T.topLeftCorner(r, h);
+  Tb.noalias() = L.bottomLeftCorner(r, h) * X.topLeftCorner(h, h).triangularView<Eigen::Lower>();
+  auto X21 = X.bottomLeftCorner(r, h);
+  X21.noalias() = X.bottomRightCorner(r, r).triangularView<Eigen::Lower>() * Tb;
+  X21 = -X21;
+  X.topRightCorner(h, r).setZero();
+}
 bool is_upper_finite(double v) noexcept { return v < kInfinity; }
 
 }  // namespace
@@ -29,6 +59,7 @@ void DualActiveSet::configure(int n, int m) {
   row_sep_first_.assign(m, -1);
   sep_next_.assign(n, -1);
   sep_list_.assign(n, 0);
+  pending_.assign(n, 0);
   sep_coef_ = VectorX::Zero(n);
   sep_h_ = VectorX::Zero(n);
   Ad_.setZero(m, n);
@@ -41,6 +72,7 @@ void DualActiveSet::configure(int n, int m) {
   L_ = MatrixX::Zero(n, n);
   J_ = MatrixX::Zero(n, n);
   R_ = MatrixX::Zero(n, n);
+  scratch_ = MatrixX::Zero(n, n);
   gd_ = VectorX::Zero(n);
   xd_ = VectorX::Zero(n);
   x_ = VectorX::Zero(n);
@@ -77,19 +109,22 @@ bool DualActiveSet::analyse(const Problem& p) noexcept {
     return (skip <= 0 || col.head(skip).cwiseAbs().sum() == 0.0) &&
            (skip + 1 >= size || col.tail(size - skip - 1).cwiseAbs().sum() == 0.0);
   };
-  const bool hinted = !p.slacks.empty();
+  // With slack links the Problem contract states the structure (coefficient -1 in its one row,
+  // diagonal H): dq are dense, linked slacks separable. Without links (a QP dump), or with
+  // links to nonlinear rows, every column is examined.
+  bool trusted = opt_.exploit_structure && !p.slacks.empty();
+  for (const SlackLink& link : p.slacks)
+    trusted = trusted && !link.nonlinear && link.row >= 0 && link.row < m_;
+  const int n_dq = p.shape.n_dq;
   for (int j = 0; j < n_; ++j) {
     int row = -1;
-    bool separable = opt_.exploit_structure && H(j, j) > 0.0 && all_zero_except(H.col(j), j);
-    if (separable) {
-      // The slack links say which row to look at; without them, find the first non-zero.
-      const int s = j - p.shape.n_dq;
-      if (hinted && s >= 0 && !p.slacks[static_cast<std::size_t>(s)].nonlinear &&
-          p.slacks[static_cast<std::size_t>(s)].row >= 0 &&
-          p.slacks[static_cast<std::size_t>(s)].row < m_ &&
-          A(p.slacks[static_cast<std::size_t>(s)].row, j) != 0.0) {
-        row = p.slacks[static_cast<std::size_t>(s)].row;
-      } else {
+    bool separable;
+    if (trusted) {
+      separable = j >= n_dq && H(j, j) > 0.0;
+      if (separable) row = p.slacks[static_cast<std::size_t>(j - n_dq)].row;
+    } else {
+      separable = opt_.exploit_structure && H(j, j) > 0.0 && all_zero_except(H.col(j), j);
+      if (separable) {
         const double* ac = A.col(j).data();
         for (int k = 0; k < m_; ++k) {
           if (ac[k] != 0.0) {
@@ -97,8 +132,8 @@ bool DualActiveSet::analyse(const Problem& p) noexcept {
             break;
           }
         }
+        separable = row < 0 || all_zero_except(A.col(j), row);
       }
-      separable = row < 0 || all_zero_except(A.col(j), row);
     }
     if (separable) {
       dense_pos_[j] = -1;
@@ -169,6 +204,7 @@ bool DualActiveSet::factorise(const Problem& p) noexcept {
   const double pmin = Ld.diagonal().minCoeff();
   if (!(pmin * pmin > 1e2 * kEps * hmax)) return false;
   for (int i = 0; i < nd_; ++i) gd_[i] = p.g[dense_idx_[i]];
+  invert_lower(Ld, scratch_.topLeftCorner(nd_, nd_), R_.topLeftCorner(nd_, nd_));
   return true;
 }
 
@@ -182,9 +218,9 @@ void DualActiveSet::clear_working_set() noexcept {
 void DualActiveSet::cold_start(const Problem& p) noexcept {
   clear_working_set();
   if (nd_ > 0) {
+    // J = L^-T (L^-1 was computed by factorise()).
     auto Jd = J_.topLeftCorner(nd_, nd_);
-    Jd.setIdentity();
-    L_.topLeftCorner(nd_, nd_).triangularView<Eigen::Lower>().transpose().solveInPlace(Jd);
+    Jd = scratch_.topLeftCorner(nd_, nd_).transpose();
     // Unconstrained minimiser: x = -H^-1 g = -J J' g.
     d_.head(nd_).noalias() = Jd.triangularView<Eigen::Upper>().transpose() * gd_.head(nd_);
     xd_.head(nd_).noalias() = Jd.triangularView<Eigen::Upper>() * d_.head(nd_);
@@ -383,6 +419,7 @@ DualActiveSet::Outcome DualActiveSet::iterate() noexcept {
   const int m2 = 2 * m_;
   const double tol = opt_.tolerance;
   const Problem& p = *problem_;
+  bool first_pass = true;
   for (;;) {
     // Most violated constraint, in normalised units.
     if (nd_ > 0) {
@@ -409,9 +446,10 @@ DualActiveSet::Outcome DualActiveSet::iterate() noexcept {
         best_id = 2 * k + 1;
       }
     }
-    for (int j = 0; j < n_; ++j) {
-      if (bound_kind_[j] != kNormal) continue;
-      const double v = dense_pos_[j] >= 0 ? xd_[dense_pos_[j]] : x_[j];
+    // Bounds of dense and working variables; a separable variable outside the working space
+    // sits at its own minimiser -g_j / h_j and never moves, so it is checked on the first pass.
+    auto check_bound = [&](int j, double v) {
+      if (bound_kind_[j] != kNormal) return;
       const double lo = p.lb[j], hi = p.ub[j];
       const int id = m2 + 2 * j;
       if (lo - v > best && !is_active_[id] && lo - v > tol * (std::abs(lo) + xn)) {
@@ -421,6 +459,20 @@ DualActiveSet::Outcome DualActiveSet::iterate() noexcept {
         best = v - hi;
         best_id = id + 1;
       }
+    };
+    for (int i = 0; i < nd_; ++i) check_bound(dense_idx_[i], xd_[i]);
+    if (first_pass) {
+      n_pending_ = 0;
+      for (int i = 0; i < n_sep_; ++i) {
+        const int j = sep_list_[i];
+        if (wmap_[j] < 0 && (x_[j] < p.lb[j] || x_[j] > p.ub[j])) pending_[n_pending_++] = j;
+        check_bound(j, x_[j]);
+      }
+      first_pass = false;
+    } else {
+      for (int w = nd_; w < neff_; ++w) check_bound(wvar_[w], x_[wvar_[w]]);
+      for (int i = 0; i < n_pending_; ++i)
+        if (wmap_[pending_[i]] < 0) check_bound(pending_[i], x_[pending_[i]]);
     }
     if (best_id < 0) return Outcome::ok;
 

@@ -92,6 +92,8 @@ class DualActiveSet {
   VectorX sep_h_;                   // n: H(j,j) of a separable variable
   std::vector<int> sep_list_;       // the separable variables
   int n_sep_ = 0;
+  std::vector<int> pending_;  // separable variables outside their bounds at the start
+  int n_pending_ = 0;
   bool dense_prefix_ = true;  // dense variables are exactly 0..nd_-1
 
   // Normalised rows.
@@ -106,6 +108,7 @@ class DualActiveSet {
   MatrixX L_;        // n x n: Cholesky factor of H_DD (lower)
   MatrixX J_;        // n x n: J = L^-T Q over the working coordinates
   MatrixX R_;        // n x n: upper triangular
+  MatrixX scratch_;  // n x n: L^-1 of the dense block
   VectorX gd_, xd_;  // dense gradient and iterate (nd)
   VectorX x_;        // n: iterate in original indexing (separable entries live here)
   VectorX d_, z_, r_, u_, grad_;

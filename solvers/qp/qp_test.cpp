@@ -156,14 +156,15 @@ TEST(DualActiveSet, KeepsSlacksOutOfTheFactorisation) {
   EXPECT_LE((x1 - x3).lpNorm<Eigen::Infinity>(), 1e-12 * x3.lpNorm<Eigen::Infinity>());
 }
 
-TEST(DualActiveSet, CoupledSlackIsTreatedAsDense) {
-  Problem p = make_soft_two_frame(4, 2u);
+TEST(DualActiveSet, CoupledSlackInAPlainQpIsTreatedAsDense) {
+  Problem p = conformance::without_slack_links(make_soft_two_frame(4, 2u));
   p.H(0, 8) = p.H(8, 0) = 1e-3;  // slack 1 now couples with dq 0
+  p.A(3, 9) = 0.5;               // slack 2 now appears in two rows
   qp::DualActiveSet s;
   s.configure(p.shape.n(), p.shape.m_linear);
   VectorX x = VectorX::Zero(p.shape.n());
   ASSERT_EQ(s.solve(p, x).status, SolverStatus::optimal);
-  EXPECT_EQ(s.last_dense_dimension(), 8);
+  EXPECT_EQ(s.last_dense_dimension(), 9);
   const conformance::KktReport kkt = conformance::kkt_certificate(p, x);
   EXPECT_LE(kkt.gap, 1e-9);
   EXPECT_LE(kkt.primal, 1e-9);
