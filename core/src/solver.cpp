@@ -56,6 +56,9 @@ namespace {
 // finite. Unlike Eigen's allFinite() (a non-vectorised comparison of x - x) it vectorises:
 // this check is a quarter of a small QP solve otherwise.
 bool all_finite(const Eigen::Ref<const MatrixX>& m) noexcept {
+  if (m.outerStride() == m.rows()) {  // contiguous: one linear, unrolled pass
+    return (Eigen::Map<const VectorX>(m.data(), m.size()).array() * 0.0).sum() == 0.0;
+  }
   return (m.array() * 0.0).sum() == 0.0;
 }
 
