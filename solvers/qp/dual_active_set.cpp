@@ -5,6 +5,7 @@
 #include <limits>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Jacobi>
 
 namespace vfkit::qp {
 namespace {
@@ -63,12 +64,19 @@ void DualActiveSet::configure(int n, int m) {
   sep_coef_ = VectorX::Zero(n);
   sep_h_ = VectorX::Zero(n);
   Ad_.setZero(m, n);
+  ak_ = VectorX::Zero(n);
   row_scale_ = VectorX::Zero(m);
   lbn_ = VectorX::Zero(m);
   ubn_ = VectorX::Zero(m);
   row_kind_.assign(m, 0);
   bound_kind_.assign(n, 0);
   row_value_ = VectorX::Zero(m);
+  viol_lo_ = VectorX::Zero(m);
+  viol_hi_ = VectorX::Zero(m);
+  lbs_ = VectorX::Zero(m);
+  ubs_ = VectorX::Zero(m);
+  tls_ = VectorX::Zero(m);
+  tus_ = VectorX::Zero(m);
   L_ = MatrixX::Zero(n, n);
   J_ = MatrixX::Zero(n, n);
   R_ = MatrixX::Zero(n, n);
@@ -179,6 +187,14 @@ bool DualActiveSet::analyse(const Problem& p) noexcept {
     ubn_[k] = is_upper_finite(hi) ? hi * scale[k] : kInf;
     row_kind_[k] = (is_lower_finite(lo) && lo == hi) ? kEquality : kNormal;
   }
+  const double tol = opt_.tolerance;
+  for (int k = 0; k < m_; ++k) {
+    const bool scan = row_kind_[k] == kNormal;
+    lbs_[k] = scan ? lbn_[k] : -kInf;
+    ubs_[k] = scan ? ubn_[k] : kInf;
+    tls_[k] = lbs_[k] > -kInf ? tol * std::abs(lbs_[k]) : 0.0;
+    tus_[k] = ubs_[k] < kInf ? tol * std::abs(ubs_[k]) : 0.0;
+  }
   for (int j = 0; j < n_; ++j) {
     const double lo = p.lb[j], hi = p.ub[j];
     if (lo >= kInfinity || hi <= -kInfinity) return false;
@@ -237,7 +253,8 @@ double DualActiveSet::value(int id) const noexcept {
   const int m2 = 2 * m_;
   if (id < m2) {
     const int k = id >> 1;
-    double v = nd_ > 0 ? Ad_.row(k).head(nd_).dot(xd_.head(nd_)) : 0.0;
+    double v = 0.0;
+    for (int i = 0; i < nd_; ++i) v += Ad_(k, i) * xd_[i];
     for (int j = row_sep_first_[k]; j >= 0; j = sep_next_[j]) v += sep_coef_[j] * x_[j];
     return (id & 1) ? -v : v;
   }
@@ -274,7 +291,10 @@ void DualActiveSet::compute_directions(int id) noexcept {
     for (int j = row_sep_first_[k]; j >= 0; j = sep_next_[j]) activate(j);
     auto d = d_.head(neff_);
     if (nd_ > 0) {
-      d.noalias() = J_.topLeftCorner(nd_, neff_).transpose() * Ad_.row(k).head(nd_).transpose();
+      // Small products as inlined dot products: Eigen's out-of-line gemv costs more than
+      // the arithmetic at these sizes.
+      for (int i = 0; i < nd_; ++i) ak_[i] = Ad_(k, i);
+      for (int c = 0; c < neff_; ++c) d[c] = J_.col(c).head(nd_).dot(ak_.head(nd_));
     } else {
       d.setZero();
     }
@@ -299,7 +319,9 @@ void DualActiveSet::compute_directions(int id) noexcept {
   const double dn = d_.head(neff_).norm();
   dependent_ = !(d2 > kDependence * dn);
   if (nfree > 0) {
-    z_.head(neff_).noalias() = J_.block(0, q_, neff_, nfree) * d_.segment(q_, nfree);
+    auto z = z_.head(neff_);
+    z = J_.col(q_).head(neff_) * d_[q_];
+    for (int c = q_ + 1; c < neff_; ++c) z += J_.col(c).head(neff_) * d_[c];
   } else {
     z_.head(neff_).setZero();
   }
@@ -315,7 +337,8 @@ double DualActiveSet::normal_dot_z(int id) const noexcept {
   double v;
   if (id < m2) {
     const int k = id >> 1;
-    v = nd_ > 0 ? Ad_.row(k).head(nd_).dot(z_.head(nd_)) : 0.0;
+    v = 0.0;
+    for (int i = 0; i < nd_; ++i) v += Ad_(k, i) * z_[i];
     for (int j = row_sep_first_[k]; j >= 0; j = sep_next_[j]) v += sep_coef_[j] * z_[wmap_[j]];
   } else {
     const int j = (id - m2) >> 1;
@@ -329,6 +352,13 @@ void DualActiveSet::step_primal(double t) noexcept {
   for (int w = nd_; w < neff_; ++w) x_[wvar_[w]] += t * z_[w];
 }
 
+// (J_i, J_i+1) <- (c J_i + s J_i+1, c J_i+1 - s J_i) over the working rows, vectorised.
+void DualActiveSet::rotate_columns(int i, double c, double s) noexcept {
+  auto x = J_.col(i).head(neff_);
+  auto y = J_.col(i + 1).head(neff_);
+  Eigen::internal::apply_rotation_in_the_plane(x, y, Eigen::JacobiRotation<double>(c, s));
+}
+
 // Appends constraint `id` (whose d = J'n is in d_) to the active set: rotations zero d below
 // position q, the same rotations update J, and d's head becomes R's new column.
 void DualActiveSet::add_active(int id, double multiplier, bool equality) noexcept {
@@ -340,13 +370,7 @@ void DualActiveSet::add_active(int id, double multiplier, bool equality) noexcep
     const double c = a / h, s = b / h;
     d_[j - 1] = h;
     d_[j] = 0.0;
-    double* c0 = J_.col(j - 1).data();
-    double* c1 = J_.col(j).data();
-    for (int i = 0; i < neff_; ++i) {
-      const double t0 = c0[i], t1 = c1[i];
-      c0[i] = c * t0 + s * t1;
-      c1[i] = c * t1 - s * t0;
-    }
+    rotate_columns(j - 1, c, s);
   }
   R_.col(q_).head(q_ + 1) = d_.head(q_ + 1);
   act_id_[q_] = id;
@@ -379,13 +403,7 @@ void DualActiveSet::drop_active(int position) noexcept {
       R_(i, col) = c * t0 + s * t1;
       R_(i + 1, col) = c * t1 - s * t0;
     }
-    double* c0 = J_.col(i).data();
-    double* c1 = J_.col(i + 1).data();
-    for (int k = 0; k < neff_; ++k) {
-      const double t0 = c0[k], t1 = c1[k];
-      c0[k] = c * t0 + s * t1;
-      c1[k] = c * t1 - s * t0;
-    }
+    rotate_columns(i, c, s);
   }
 }
 
@@ -423,7 +441,9 @@ DualActiveSet::Outcome DualActiveSet::iterate() noexcept {
   for (;;) {
     // Most violated constraint, in normalised units.
     if (nd_ > 0) {
-      row_value_.head(m_).noalias() = Ad_.topLeftCorner(m_, nd_) * xd_.head(nd_);
+      auto rv = row_value_.head(m_);
+      rv = Ad_.col(0).head(m_) * xd_[0];
+      for (int i = 1; i < nd_; ++i) rv += Ad_.col(i).head(m_) * xd_[i];
     } else {
       row_value_.head(m_).setZero();
     }
@@ -431,19 +451,39 @@ DualActiveSet::Outcome DualActiveSet::iterate() noexcept {
       const int j = sep_list_[s];
       if (sep_row_[j] >= 0) row_value_[sep_row_[j]] += sep_coef_[j] * x_[j];
     }
+    // Score = violation - tolerance * (|b| + ||x||); the largest positive score enters.
+    // Rows are scored as whole vectors (skipped and equality rows have infinite scan bounds);
+    // an active row can only come out on top through rounding beyond the tolerance, and then
+    // the rows are scanned again one by one, excluding active ones.
     const double xn = x_norm();
+    const double txn = tol * xn;
     int best_id = -1;
     double best = 0.0;
-    for (int k = 0; k < m_; ++k) {
-      if (row_kind_[k] != kNormal) continue;
-      const double v = row_value_[k];
-      const double lo = lbn_[k], hi = ubn_[k];
-      if (lo - v > best && !is_active_[2 * k] && lo - v > tol * (std::abs(lo) + xn)) {
-        best = lo - v;
-        best_id = 2 * k;
-      } else if (v - hi > best && !is_active_[2 * k + 1] && v - hi > tol * (std::abs(hi) + xn)) {
-        best = v - hi;
-        best_id = 2 * k + 1;
+    if (m_ > 0) {
+      auto rv = row_value_.head(m_);
+      auto vlo = viol_lo_.head(m_);
+      auto vhi = viol_hi_.head(m_);
+      vlo = (lbs_.head(m_) - rv) - tls_.head(m_);
+      vhi = (rv - ubs_.head(m_)) - tus_.head(m_);
+      Eigen::Index klo = 0, khi = 0;
+      const double mlo = vlo.maxCoeff(&klo) - txn;
+      const double mhi = vhi.maxCoeff(&khi) - txn;
+      const int id = mlo >= mhi ? 2 * static_cast<int>(klo) : 2 * static_cast<int>(khi) + 1;
+      const double score = std::max(mlo, mhi);
+      if (score > 0.0 && !is_active_[id]) {
+        best = score;
+        best_id = id;
+      } else if (score > 0.0) {
+        for (int k = 0; k < m_; ++k) {
+          if (vlo[k] - txn > best && !is_active_[2 * k]) {
+            best = vlo[k] - txn;
+            best_id = 2 * k;
+          }
+          if (vhi[k] - txn > best && !is_active_[2 * k + 1]) {
+            best = vhi[k] - txn;
+            best_id = 2 * k + 1;
+          }
+        }
       }
     }
     // Bounds of dense and working variables; a separable variable outside the working space
@@ -452,11 +492,13 @@ DualActiveSet::Outcome DualActiveSet::iterate() noexcept {
       if (bound_kind_[j] != kNormal) return;
       const double lo = p.lb[j], hi = p.ub[j];
       const int id = m2 + 2 * j;
-      if (lo - v > best && !is_active_[id] && lo - v > tol * (std::abs(lo) + xn)) {
-        best = lo - v;
+      const double slo = (lo - v) - tol * std::abs(lo) - txn;
+      const double shi = (v - hi) - tol * std::abs(hi) - txn;
+      if (slo > best && !is_active_[id]) {
+        best = slo;
         best_id = id;
-      } else if (v - hi > best && !is_active_[id + 1] && v - hi > tol * (std::abs(hi) + xn)) {
-        best = v - hi;
+      } else if (shi > best && !is_active_[id + 1]) {
+        best = shi;
         best_id = id + 1;
       }
     };

@@ -69,6 +69,7 @@ class DualActiveSet {
   void step_primal(double t) noexcept;
   void add_active(int id, double multiplier, bool equality) noexcept;
   void drop_active(int position) noexcept;
+  void rotate_columns(int i, double c, double s) noexcept;
   Outcome force_add(int id, bool equality) noexcept;
   Outcome iterate() noexcept;
   double x_norm() const noexcept;
@@ -97,12 +98,16 @@ class DualActiveSet {
   bool dense_prefix_ = true;  // dense variables are exactly 0..nd_-1
 
   // Normalised rows.
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Ad_;  // m x nd
+  MatrixX Ad_;                    // m x nd: normalised dense block of A
+  VectorX ak_;                    // nd: one row of Ad_
   VectorX row_scale_;             // m: 1/||row|| (0 for an empty row)
   VectorX lbn_, ubn_;             // m: normalised bounds (+-inf kept as +-inf)
   std::vector<char> row_kind_;    // m: Kind of each row
   std::vector<char> bound_kind_;  // n: Kind of each variable's bounds
   VectorX row_value_;             // m
+  VectorX viol_lo_, viol_hi_;     // m: scores of the row sides in the current scan
+  VectorX lbs_, ubs_;             // m: bounds as scanned (infinite for equality and empty rows)
+  VectorX tls_, tus_;             // m: tolerance * |bound|
 
   // Factorisation and GI state.
   MatrixX L_;        // n x n: Cholesky factor of H_DD (lower)
