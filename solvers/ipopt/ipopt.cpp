@@ -331,6 +331,7 @@ class IpoptSolver final : public Solver {
     scaled_.setZero(n_);
     d_.setOnes(n_);
     dc_scratch_.setZero(m_nl_, n_);
+    zero_.setZero(n_);
     warm_ = false;
   }
 
@@ -367,6 +368,7 @@ class IpoptSolver final : public Solver {
     info.iterations = nlp.iterations;
     if (nlp.status != Ipopt::UNASSIGNED) {
       x = nlp.x_out_.cwiseMax(problem.lb).cwiseMin(problem.ub);
+      if (status == Ipopt::Solve_Succeeded) polish_separable(problem, x);
       info.kkt_residual = stationarity(problem, x);
     }
     if (nlp.evaluation_failed && status != Ipopt::Solve_Succeeded) {
@@ -400,31 +402,84 @@ class IpoptSolver final : public Solver {
       const double h = problem.H(i, i);
       d_[i] = h > 0.0 ? 1.0 / std::sqrt(h) : 1.0;
     }
-    sigma_ = std::max(problem.g.cwiseProduct(d_).norm(), x.cwiseQuotient(d_).norm());
+    // sigma: the size of the answer as the data set it, the unconstrained step and the
+    // violation of the constraints at x = 0, not the start (a far-away guess would inflate it
+    // and loosen every relative tolerance); the start only when both vanish.
+    sigma_ = problem.g.cwiseProduct(d_).norm();
     if (m_nl_ > 0 && !nlp.evaluate(x, dc_scratch_)) return false;
-    // Constraint weights as in the sqp solver: unit gradient in the scaled variables.
+    // Constraint weights: unit gradient in the scaled variables (as in the sqp solver).
     for (int r = 0; r < m_lin_; ++r) {
       const double norm = problem.A.row(r).transpose().cwiseProduct(d_).norm();
       nlp.g_scaling_[r] = norm > 0.0 ? 1.0 / norm : 1.0;
-      const double ax = problem.A.row(r).dot(x);
       double viol = 0.0;
-      if (!is_infinite(problem.ubA[r])) viol = std::max(viol, ax - problem.ubA[r]);
-      if (!is_infinite(problem.lbA[r])) viol = std::max(viol, problem.lbA[r] - ax);
+      if (!is_infinite(problem.ubA[r])) viol = std::max(viol, -problem.ubA[r]);
+      if (!is_infinite(problem.lbA[r])) viol = std::max(viol, problem.lbA[r]);
       sigma_ = std::max(sigma_, viol * nlp.g_scaling_[r]);
+    }
+    for (int i = 0; i < n_; ++i) {
+      if (!is_infinite(problem.lb[i])) sigma_ = std::max(sigma_, problem.lb[i] / d_[i]);
+      if (!is_infinite(problem.ub[i])) sigma_ = std::max(sigma_, -problem.ub[i] / d_[i]);
     }
     for (int j = 0; j < m_nl_; ++j) {
       const double grad = dc_scratch_.row(j).transpose().cwiseProduct(d_).norm();
       const double scale = std::max(grad, std::sqrt(2.0 * std::abs(nlp.c()[j])));
-      const double w = scale > 0.0 && std::isfinite(scale) ? 1.0 / scale : 1.0;
-      nlp.g_scaling_[m_lin_ + j] = w;
-      sigma_ = std::max(sigma_, nlp.c()[j] * w);
+      nlp.g_scaling_[m_lin_ + j] = scale > 0.0 && std::isfinite(scale) ? 1.0 / scale : 1.0;
     }
-    if (!std::isfinite(sigma_) || sigma_ < 1e-150) sigma_ = 1.0;
+    if (m_nl_ > 0) {
+      zero_.setZero();
+      if (!nlp.evaluate(zero_, dc_scratch_)) return false;
+      for (int j = 0; j < m_nl_; ++j) {
+        sigma_ = std::max(sigma_, nlp.c()[j] * nlp.g_scaling_[m_lin_ + j]);
+      }
+    }
+    if (!(sigma_ > 1e-150) || !std::isfinite(sigma_)) sigma_ = x.cwiseQuotient(d_).norm();
+    if (!(sigma_ > 1e-150) || !std::isfinite(sigma_)) sigma_ = 1.0;
     nlp.obj_scaling = 1.0 / (sigma_ * sigma_);
     nlp.x_scaling_ = d_.cwiseInverse() / sigma_;
     nlp.g_scaling_ /= sigma_;
     nlp.fd_step_scale = 1e-5;
     return true;
+  }
+
+  /// An interior point method approaches a degenerate bound (active, zero multiplier) only
+  /// like sqrt(mu); a slack at zero for an inactive row is exactly that. A variable k whose
+  /// row and column of H are diagonal and that appears in at most one linear row (and in no
+  /// nonlinear constraint) is separable: given the others, its optimum is -g_k / H_kk clamped
+  /// to the interval its row and bounds allow. Setting it there can only lower the objective
+  /// and keeps every constraint satisfied; it removes that sqrt(mu) error exactly.
+  void polish_separable(const Problem& problem, Eigen::Ref<VectorX> x) {
+    ProblemNlp& nlp = *nlp_;
+    if (m_nl_ > 0 && !nlp.evaluate(x, dc_scratch_)) return;
+    for (int k = 0; k < n_; ++k) {
+      const double h = problem.H(k, k);
+      if (!(h > 0.0)) continue;
+      bool separable = true;
+      for (int i = 0; i < n_ && separable; ++i) {
+        separable = i == k || (problem.H(i, k) == 0.0 && problem.H(k, i) == 0.0);
+      }
+      for (int j = 0; j < m_nl_ && separable; ++j) separable = dc_scratch_(j, k) == 0.0;
+      int row = -1;
+      for (int r = 0; r < m_lin_ && separable; ++r) {
+        if (problem.A(r, k) == 0.0) continue;
+        separable = row < 0;
+        row = r;
+      }
+      if (!separable) continue;
+      double low = problem.lb[k], high = problem.ub[k];
+      if (row >= 0) {
+        const double a = problem.A(row, k);
+        const double rest = problem.A.row(row).dot(x) - a * x[k];
+        const double inf = std::numeric_limits<double>::infinity();
+        const double s1 =
+            is_infinite(problem.lbA[row]) ? -std::copysign(inf, a) : (problem.lbA[row] - rest) / a;
+        const double s2 =
+            is_infinite(problem.ubA[row]) ? std::copysign(inf, a) : (problem.ubA[row] - rest) / a;
+        low = std::max(low, std::min(s1, s2));
+        high = std::min(high, std::max(s1, s2));
+      }
+      if (!(low <= high)) continue;
+      x[k] = std::clamp(-problem.g[k] / h, low, high);
+    }
   }
 
   /// |grad f + A' lambda_A + dc' lambda_c - z_L + z_U|_inf at x, with Ipopt's multipliers.
@@ -464,7 +519,7 @@ class IpoptSolver final : public Solver {
   int n_ = 0, n_dq_ = 0, m_lin_ = 0, m_nl_ = 0;
   bool warm_ = false;
   double sigma_ = 1.0;
-  VectorX d_, scaled_;
+  VectorX d_, scaled_, zero_;
   MatrixX dc_scratch_;
   Ipopt::SmartPtr<ProblemNlp> nlp_;
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app_;

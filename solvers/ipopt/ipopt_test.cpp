@@ -8,6 +8,7 @@
 #include <random>
 #include <string>
 
+#include "conformance_suite.h"
 #include "nlp_problems.h"
 #include "vfkit/plugin_registry.h"
 
@@ -311,6 +312,10 @@ TEST(Ipopt, NonFiniteConstraintIsANumericalError) {
   VectorX x = VectorX::Zero(2);
   EXPECT_EQ(solver->solve(problem, x).status, SolverStatus::numerical_error);
 }
+
+// The shared QP conformance set (tests/conformance): linear rows only, every case cold and
+// warm, checked by the suite's own KKT certificate.
+VFKIT_QP_CONFORMANCE(IpoptConformance, "ipopt", (Json{{"max_time", 10.0}}), {});
 
 }  // namespace
 }  // namespace vfkit

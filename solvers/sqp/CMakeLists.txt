@@ -1,3 +1,4 @@
+include(${PROJECT_SOURCE_DIR}/tests/conformance/conformance.cmake)
 # NLopt's CMake package: the C library is NLopt::nlopt (Debian: libnlopt-dev, pulled in by
 # libnlopt-cxx-dev, whose own package exports NLopt::nlopt_cxx). The plugin uses the C API.
 find_package(NLopt 2.7 CONFIG REQUIRED)
@@ -8,7 +9,7 @@ else()
 endif()
 
 vfkit_add_plugin(sqp KIND solver SOURCES sqp.cpp LINK ${vfkit_sqp_nlopt}
-                 TEST sqp_test.cpp TEST_LINK vfkit_test_support)
+                 TEST sqp_test.cpp TEST_LINK vfkit_conformance vfkit_test_support)
 
 # Microbenchmarks of the nonlinear-form solvers (sqp and ipopt, loaded as plugins).
 if(VFKIT_BUILD_BENCHMARKS)

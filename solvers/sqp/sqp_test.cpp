@@ -9,6 +9,7 @@
 #include <string>
 
 #include "allocation_counter.h"
+#include "conformance_suite.h"
 #include "nlp_problems.h"
 #include "vfkit/plugin_registry.h"
 
@@ -397,6 +398,10 @@ TEST(Sqp, AllocatesOnlyNloptsWorkArrayPerSolve) {
     EXPECT_EQ(allocations, 1u) << (warm ? "warm" : "cold");
   }
 }
+
+// The shared QP conformance set (tests/conformance): linear rows only, every case cold and
+// warm, checked by the suite's own KKT certificate.
+VFKIT_QP_CONFORMANCE(SqpConformance, "sqp", (Json{{"max_time", 1.0}}), {});
 
 }  // namespace
 }  // namespace vfkit
