@@ -15,7 +15,7 @@ vfkit_add_plugin(sqp KIND solver SOURCES sqp.cpp LINK ${vfkit_sqp_nlopt}
 if(VFKIT_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_executable(nlp_bench ${PROJECT_SOURCE_DIR}/tests/bench/nlp_bench.cpp)
-  target_link_libraries(nlp_bench PRIVATE vfkit::core benchmark::benchmark)
+  target_link_libraries(nlp_bench PRIVATE vfkit_conformance benchmark::benchmark)
   add_dependencies(nlp_bench sqp)
   if(TARGET ipopt)
     add_dependencies(nlp_bench ipopt)

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "qp_problems.h"
 #include "vfkit/plugin_registry.h"
 
 namespace vfkit {
@@ -218,6 +219,57 @@ void BM_IpoptSoftTwoFrameWarm(benchmark::State& state) {
   run_sequence(state, "ipopt", Json::object(), true, true);
 }
 
+// The linear form of the shared conformance generators (tests/conformance/qp_problems.h), the
+// problems the peer numbers were measured on (NLopt SLSQP 197 us, Ipopt 15.6 ms for
+// the hard one-frame N = 16 fixture), solved cold, timed with SolveInfo::solve_time_us.
+void run_linear(benchmark::State& state, const char* name, const std::vector<Problem>& problems) {
+  PluginRegistry registry;
+  auto solver = registry.create_solver(name, Json{{"warm_start", false}, {"max_time", 0.1}}, {});
+  solver->configure(problems.front().shape);
+  VectorX x = VectorX::Zero(problems.front().shape.n());
+  std::vector<double> times;
+  times.reserve(1 << 20);
+  std::size_t i = 0;
+  long iterations = 0, failures = 0;
+  for (auto _ : state) {
+    const SolveInfo info = solver->solve(problems[i], x);
+    benchmark::DoNotOptimize(x.data());
+    state.SetIterationTime(1e-6 * info.solve_time_us);
+    if (times.size() < times.capacity()) times.push_back(info.solve_time_us);
+    iterations += info.iterations;
+    failures += info.status != SolverStatus::optimal;
+    if (++i == problems.size()) i = 0;
+  }
+  state.counters["solve_median_us"] = percentile(times, 0.5);
+  state.counters["solve_p99_us"] = percentile(times, 0.99);
+  state.counters["iterations"] =
+      static_cast<double>(iterations) / std::max<double>(1.0, static_cast<double>(times.size()));
+  state.counters["failures"] = static_cast<double>(failures);
+}
+
+std::vector<Problem> scattered(Problem (*make)(int, unsigned, double), int rows, int count) {
+  std::vector<Problem> out;
+  for (int i = 0; i < count; ++i)
+    out.push_back(make(rows, 100u + static_cast<unsigned>(i), 0.1 * i));
+  return out;
+}
+const std::vector<Problem>& hard16() {
+  static const auto p = scattered(&conformance::make_hard_one_frame, 16, 50);
+  return p;
+}
+const std::vector<Problem>& soft16() {
+  static const auto p = scattered(&conformance::make_soft_two_frame, 16, 50);
+  return p;
+}
+void BM_SqpLinearHardOneFrameN16_Cold(benchmark::State& s) { run_linear(s, "sqp", hard16()); }
+void BM_SqpLinearSoftTwoFrameN16_Cold(benchmark::State& s) { run_linear(s, "sqp", soft16()); }
+void BM_IpoptLinearHardOneFrameN16_Cold(benchmark::State& s) { run_linear(s, "ipopt", hard16()); }
+void BM_IpoptLinearSoftTwoFrameN16_Cold(benchmark::State& s) { run_linear(s, "ipopt", soft16()); }
+
+BENCHMARK(BM_SqpLinearHardOneFrameN16_Cold)->UseManualTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SqpLinearSoftTwoFrameN16_Cold)->UseManualTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_IpoptLinearHardOneFrameN16_Cold)->UseManualTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_IpoptLinearSoftTwoFrameN16_Cold)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_SqpSoftTwoFrameWarm)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_SqpSoftTwoFrameCold)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_SqpSoftTwoFrameWarmDiagonal)->Unit(benchmark::kMicrosecond);
