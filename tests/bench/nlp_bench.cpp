@@ -190,8 +190,10 @@ void run_sequence(benchmark::State& state, const char* name, const Json& params,
     }
   }
   state.counters["iterations"] = counters.iterations / std::max(counters.solves, 1);
-  state.counters["failures"] = counters.failures;
-  state.counters["capped"] = counters.capped;
+  // Fractions of the solves: not optimal, and of those the capped ones.
+  const double solves = std::max(counters.solves, 1);
+  state.counters["failure_rate"] = counters.failures / solves;
+  state.counters["capped_rate"] = counters.capped / solves;
   // Per-solve distribution (the benchmark's own time also includes building the problem).
   state.counters["solve_median_us"] = percentile(counters.times_us, 0.5);
   state.counters["solve_p99_us"] = percentile(counters.times_us, 0.99);
@@ -244,7 +246,8 @@ void run_linear(benchmark::State& state, const char* name, const std::vector<Pro
   state.counters["solve_p99_us"] = percentile(times, 0.99);
   state.counters["iterations"] =
       static_cast<double>(iterations) / std::max<double>(1.0, static_cast<double>(times.size()));
-  state.counters["failures"] = static_cast<double>(failures);
+  state.counters["failure_rate"] =
+      static_cast<double>(failures) / std::max<double>(1.0, static_cast<double>(times.size()));
 }
 
 std::vector<Problem> scattered(Problem (*make)(int, unsigned, double), int rows, int count) {
