@@ -349,6 +349,31 @@ TEST(Sqp, IterationCapFailsSafeWithAFiniteIterate) {
   EXPECT_TRUE((x.array() <= rp.problem.ub.array()).all());
 }
 
+// Section III-C: the first cycle starts from the linear approximation's solution. From dq = 0
+// with W = H, SLSQP's first subproblem is exactly the problem with the constraint linearised
+// at 0; its first iterate (max_iterations = 1) must be that solution, here the projection of
+// p on the tangent half-space c(0) + grad c(0)' x <= 0 of the ball.
+TEST(Sqp, FirstIterateFromRestIsTheLinearisedSolution) {
+  PluginRegistry registry;
+  auto solver = make_solver(registry, {{"max_iterations", 1}, {"max_passes", 1}});
+  for (double scale : {1.0, 1e-3}) {
+    const VectorX center = (VectorX(3) << 2.0, 0.5, -0.3).finished() * scale;
+    const double r = 1.0 * scale;
+    const VectorX p = (VectorX(3) << 0.2, 1.5, 0.4).finished() * scale;
+    BallConstraints balls({{center, r}});
+    Problem problem = projection_problem(p, 0, 0, 1);
+    problem.nonlinear = &balls;
+    solver->configure(problem.shape);
+    VectorX x = VectorX::Zero(3);
+    solver->solve(problem, x);
+    // c(0) + grad c(0)' x = 0.5 |c|^2 - 0.5 r^2 - c' x <= 0, i.e. c' x >= b.
+    const double b = 0.5 * (center.squaredNorm() - r * r);
+    const VectorX expected = p + std::max(0.0, b - center.dot(p)) / center.squaredNorm() * center;
+    EXPECT_LE((x - expected).norm(), 1e-10 * scale)
+        << x.transpose() << " vs " << expected.transpose();
+  }
+}
+
 TEST(Sqp, TimeCapFailsSafe) {
   PluginRegistry registry;
   auto solver = make_solver(registry, {{"max_time", 1e-12}});
@@ -379,12 +404,18 @@ TEST(Sqp, NonFiniteConstraintIsANumericalError) {
 TEST(Sqp, AllocatesOnlyNloptsWorkArrayPerSolve) {
   PluginRegistry registry;
   auto solver = make_solver(registry);
-  std::mt19937 rng(17);
-  RandomProblem rp = random_problem(rng, 7, 1e-3);
+  // Projection from outside a ball (active: its curvature enters W on warm solves) with an
+  // inactive row and a slack-free 7-D variable.
+  BallConstraints balls({{VectorX::Constant(7, 1e-3), 1e-3}});
+  RandomProblem rp;
+  rp.problem = projection_problem(VectorX::Constant(7, -2e-3), 0, 1, 1);
+  rp.problem.nonlinear = &balls;
+  rp.problem.A.row(0).setOnes();
+  rp.problem.ubA[0] = 1.0;
   solver->configure(rp.problem.shape);
   VectorX x = VectorX::Zero(7);
   ASSERT_EQ(solver->solve(rp.problem, x).status, SolverStatus::optimal);
-  ASSERT_GT(check_kkt(rp.problem, x).active, 0);
+  ASSERT_LE(std::abs((x - balls.balls()[0].center).norm() - 1e-3), 1e-12);  // on the sphere
   for (bool warm : {true, false}) {
     if (!warm) solver->reset();
     std::size_t allocations = 0;
