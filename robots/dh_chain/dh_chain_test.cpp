@@ -196,7 +196,7 @@ TEST(DhChain, RejectsBadParametersWithPathQualifiedMessages) {
   vfkit::PluginRegistry registry;
   EXPECT_EQ(error_of(registry, {{"joints", Json::array()}}),
             "joints: expected at least 1 element(s), got 0");
-  EXPECT_EQ(error_of(registry, Json::object()), "joints: required parameter is missing");
+  EXPECT_EQ(error_of(registry, Json::object()), "joints: required key is missing");
   EXPECT_EQ(error_of(registry, {{"joints", {{{"a", 0.1}}, {{"type", "spherical"}}}}}),
             "joints[1].type: expected one of: revolute, prismatic; got \"spherical\"");
   EXPECT_EQ(error_of(registry, {{"joints", {{{"lower", 1.0}, {"upper", 0.5}}}}}),

@@ -110,7 +110,7 @@ TEST(PlanarNLink, RejectsBadParametersWithPathQualifiedMessages) {
             "links[1]: expected a positive number, got 0.0");
   EXPECT_EQ(error_of(registry, {{"links", {0.3, -0.2}}}),
             "links[1]: expected a positive number, got -0.2");
-  EXPECT_EQ(error_of(registry, Json::object()), "links: required parameter is missing");
+  EXPECT_EQ(error_of(registry, Json::object()), "links: required key is missing");
   EXPECT_EQ(error_of(registry, {{"links", {0.3, 0.2, 0.1}}, {"joint_limits", {1.0, 2.0}}}),
             "joint_limits: expected 0, 1 or 3 entries (one per link), got 2");
   EXPECT_EQ(error_of(registry, {{"links", {0.3}}, {"joint_limits", {-1.0}}}),

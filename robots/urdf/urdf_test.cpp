@@ -249,9 +249,9 @@ TEST_F(UrdfFiles, MissingFileIsNamed) {
   const fs::path missing = dir_ / "no_such_robot.urdf";
   EXPECT_EQ(error_of(registry_, {{"file", missing.string()}, {"tip_link", "tip"}}),
             "file: cannot open URDF file '" + missing.string() + "': No such file or directory");
-  EXPECT_EQ(error_of(registry_, {{"tip_link", "tip"}}), "file: required parameter is missing");
+  EXPECT_EQ(error_of(registry_, {{"tip_link", "tip"}}), "file: required key is missing");
   EXPECT_EQ(error_of(registry_, {{"file", (kUrdfDir / "panda.urdf").string()}}),
-            "tip_link: required parameter is missing");
+            "tip_link: required key is missing");
 }
 
 TEST_F(UrdfFiles, MalformedFileIsNamedWithUrdfdomsReason) {
