@@ -27,39 +27,24 @@ struct DhJoint {
     s.choice("type", &DhJoint::type, {"revolute", "prismatic"},
              {.unit = "",
               .description = "joint type: revolute (q is added to theta) or prismatic (q is "
-                             "added to d)",
-              .min = std::nullopt,
-              .max = std::nullopt});
+                             "added to d)"});
     s.add("a", &DhJoint::a,
-          {.unit = "m",
-           .description = "link length a (standard: a_i; modified: a_{i-1})",
-           .min = std::nullopt,
-           .max = std::nullopt});
+          {.unit = "m", .description = "link length a (standard: a_i; modified: a_{i-1})"});
     s.add("alpha", &DhJoint::alpha,
           {.unit = "rad",
-           .description = "link twist alpha (standard: alpha_i; modified: alpha_{i-1})",
-           .min = std::nullopt,
-           .max = std::nullopt});
+           .description = "link twist alpha (standard: alpha_i; modified: alpha_{i-1})"});
     s.add("d", &DhJoint::d,
           {.unit = "m",
-           .description = "link offset d_i (the offset at q = 0 for a prismatic joint)",
-           .min = std::nullopt,
-           .max = std::nullopt});
+           .description = "link offset d_i (the offset at q = 0 for a prismatic joint)"});
     s.add("theta", &DhJoint::theta,
           {.unit = "rad",
-           .description = "joint angle theta_i (the offset at q = 0 for a revolute joint)",
-           .min = std::nullopt,
-           .max = std::nullopt});
+           .description = "joint angle theta_i (the offset at q = 0 for a revolute joint)"});
     s.add("lower", &DhJoint::lower,
           {.unit = "rad or m",
-           .description = "lower position limit of q; magnitude >= 1e20 means none",
-           .min = std::nullopt,
-           .max = std::nullopt});
+           .description = "lower position limit of q; magnitude >= 1e20 means none"});
     s.add("upper", &DhJoint::upper,
           {.unit = "rad or m",
-           .description = "upper position limit of q; magnitude >= 1e20 means none",
-           .min = std::nullopt,
-           .max = std::nullopt});
+           .description = "upper position limit of q; magnitude >= 1e20 means none"});
   }
 };
 
@@ -69,16 +54,11 @@ struct DhPose {
 
   static void describe(ParamSchema<DhPose>& s) {
     s.add("position", &DhPose::position,
-          {.unit = "m",
-           .description = "translation of the frame in its parent",
-           .min = std::nullopt,
-           .max = std::nullopt});
+          {.unit = "m", .description = "translation of the frame in its parent"});
     s.add("rpy", &DhPose::rpy,
           {.unit = "rad",
            .description = "roll, pitch, yaw about the fixed parent x, y, z axes (URDF "
-                          "convention: R = Rz(yaw) Ry(pitch) Rx(roll))",
-           .min = std::nullopt,
-           .max = std::nullopt});
+                          "convention: R = Rz(yaw) Ry(pitch) Rx(roll))"});
   }
 
   Isometry3 isometry() const {
@@ -102,31 +82,20 @@ struct DhChainParams {
     s.choice("convention", &DhChainParams::convention, {"standard", "modified"},
              {.unit = "",
               .description = "standard (distal) DH: X = Rz(theta) Tz(d) Tx(a) Rx(alpha); "
-                             "modified (proximal, Craig) DH: X = Rx(alpha) Tx(a) Rz(theta) Tz(d)",
-              .min = std::nullopt,
-              .max = std::nullopt});
+                             "modified (proximal, Craig) DH: X = Rx(alpha) Tx(a) Rz(theta) Tz(d)"});
     s.list("joints", &DhChainParams::joints,
            {.unit = "",
             .description = "the joints from the base to the tip, one DH row each",
-            .min = std::nullopt,
-            .max = std::nullopt,
-            .min_exclusive = false,
-            .max_exclusive = false,
             .required = true,
-            .nonzero = false,
             .min_items = 1,
             .max_items = 1000});
     s.object("base", &DhChainParams::base,
              {.unit = "",
               .description = "pose of DH frame 0 (standard) or of the frame before joint 1 "
-                             "(modified) in the base frame; default identity",
-              .min = std::nullopt,
-              .max = std::nullopt});
+                             "(modified) in the base frame; default identity"});
     s.object("tool", &DhChainParams::tool,
              {.unit = "",
-              .description = "pose of the tool frame in the last DH frame; default identity",
-              .min = std::nullopt,
-              .max = std::nullopt});
+              .description = "pose of the tool frame in the last DH frame; default identity"});
   }
 };
 

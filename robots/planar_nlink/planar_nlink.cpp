@@ -23,11 +23,8 @@ struct PlanarNLinkParams {
           {.unit = "m",
            .description = "link lengths L1..LN, base to tip; one revolute joint per link",
            .min = 0.0,
-           .max = std::nullopt,
            .min_exclusive = true,
-           .max_exclusive = false,
            .required = true,
-           .nonzero = false,
            .min_items = 1,
            .max_items = 1000});
     s.add("joint_limits", &PlanarNLinkParams::joint_limits,
@@ -35,12 +32,7 @@ struct PlanarNLinkParams {
            .description = "symmetric joint limits |q_i| <= a_i: [] for none, [a] for every "
                           "joint, or one a_i per joint",
            .min = 0.0,
-           .max = std::nullopt,
            .min_exclusive = true,
-           .max_exclusive = false,
-           .required = false,
-           .nonzero = false,
-           .min_items = 0,
            .max_items = 1000});
   }
 };

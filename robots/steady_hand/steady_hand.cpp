@@ -32,47 +32,28 @@ struct SteadyHandParams {
            .description = "distance from the tool holder to the tool tip along the shaft (+z of "
                           "tool_holder)",
            .min = 0.0,
-           .max = std::nullopt,
            .min_exclusive = true});
     s.add("tool_holder_offset", &SteadyHandParams::tool_holder_offset,
           {.unit = "m",
            .description = "distance from the RCM point back up the shaft to the tool holder at "
-                          "zero insertion (negative: holder below the RCM point)",
-           .min = std::nullopt,
-           .max = std::nullopt});
+                          "zero insertion (negative: holder below the RCM point)"});
     s.add("handle_offset", &SteadyHandParams::handle_offset,
           {.unit = "m",
            .description = "position of the handle (where the user holds the tool) in the "
-                          "tool_holder frame; the handle frame has the holder's axes",
-           .min = std::nullopt,
-           .max = std::nullopt});
+                          "tool_holder frame; the handle frame has the holder's axes"});
     s.add("rcm_position", &SteadyHandParams::rcm_position,
           {.unit = "m",
            .description = "the remote centre of motion in the base frame with the XYZ stages at "
-                          "zero",
-           .min = std::nullopt,
-           .max = std::nullopt});
+                          "zero"});
     s.add("joint_lower", &SteadyHandParams::joint_lower,
           {.unit = "m, rad",
            .description = "lower joint limits: stage x, y, z (m), RCM tilt x, tilt y, tool roll "
                           "(rad), tool insertion (m)",
-           .min = std::nullopt,
-           .max = std::nullopt,
-           .min_exclusive = false,
-           .max_exclusive = false,
-           .required = false,
-           .nonzero = false,
            .min_items = kDof,
            .max_items = kDof});
     s.add("joint_upper", &SteadyHandParams::joint_upper,
           {.unit = "m, rad",
            .description = "upper joint limits, same order as joint_lower",
-           .min = std::nullopt,
-           .max = std::nullopt,
-           .min_exclusive = false,
-           .max_exclusive = false,
-           .required = false,
-           .nonzero = false,
            .min_items = kDof,
            .max_items = kDof});
   }

@@ -32,24 +32,14 @@ struct UrdfParams {
            {.unit = "",
             .description = "URDF file; a relative path is resolved against the folder of the "
                            "JSON file",
-            .min = std::nullopt,
-            .max = std::nullopt,
-            .min_exclusive = false,
-            .max_exclusive = false,
             .required = true});
     s.add("base_link", &UrdfParams::base_link,
           {.unit = "",
            .description = "link whose frame is the robot's base frame; empty: the URDF's root "
-                          "link",
-           .min = std::nullopt,
-           .max = std::nullopt});
+                          "link"});
     s.add("tip_link", &UrdfParams::tip_link,
           {.unit = "",
            .description = "last link of the chain; must be below base_link in the URDF tree",
-           .min = std::nullopt,
-           .max = std::nullopt,
-           .min_exclusive = false,
-           .max_exclusive = false,
            .required = true});
   }
 };
