@@ -2,6 +2,7 @@
 #include <numbers>
 #include <random>
 
+#include <gtest/gtest-spi.h>
 #include <gtest/gtest.h>
 
 #include "allocation_counter.h"
@@ -90,6 +91,45 @@ TEST(PlanarNLink, SixLinkJacobianMatchesFiniteDifferences) {
   auto robot = make(registry, {{"links", {0.3, 0.25, 0.2, 0.15, 0.1, 0.05}}});
   const double worst = vfkit::testing::check_jacobians(*robot, 300, 11, Vector3(0.05, -0.02, 0.1));
   EXPECT_LT(worst, 1e-7);
+}
+
+// A robot whose Jacobian is off by 1e-6 in one entry: the finite-difference check must see it,
+// or the checks above prove nothing.
+class SkewedJacobian final : public vfkit::Robot {
+ public:
+  explicit SkewedJacobian(vfkit::Robot& inner) : inner_(inner) {}
+  int dof() const noexcept override { return inner_.dof(); }
+  const std::vector<std::string>& link_names() const noexcept override {
+    return inner_.link_names();
+  }
+  const std::vector<std::string>& joint_names() const noexcept override {
+    return inner_.joint_names();
+  }
+  const vfkit::JointLimits& joint_limits() const noexcept override { return inner_.joint_limits(); }
+
+ private:
+  bool do_set_configuration(const Eigen::Ref<const vfkit::VectorX>& q) noexcept override {
+    return inner_.set_configuration(q);
+  }
+  const vfkit::Isometry3& do_link_pose(int link) const noexcept override {
+    return inner_.link_pose(link);
+  }
+  void do_point_jacobian(int link, const Vector3& p_base,
+                         Eigen::Ref<vfkit::Jacobian> J) const noexcept override {
+    inner_.point_jacobian(link, p_base, J);
+    J(1, 0) += 1e-6;
+  }
+  vfkit::Robot& inner_;
+};
+
+TEST(PlanarNLink, FiniteDifferenceCheckCatchesAWrongJacobian) {
+  vfkit::PluginRegistry registry;
+  auto robot = make(registry, {{"links", {0.3, 0.2}}});
+  SkewedJacobian skewed(*robot);
+  double worst = 0.0;
+  EXPECT_NONFATAL_FAILURE(
+      worst = vfkit::testing::check_jacobians(skewed, 5, 1, Vector3(0.01, 0.0, 0.0)), "link base");
+  EXPECT_GT(worst, 9e-7);
 }
 
 TEST(PlanarNLink, JointLimitsAreSymmetricOrPerJoint) {
