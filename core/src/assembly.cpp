@@ -285,6 +285,7 @@ Assembly parse_assembly(const Json& document, const fs::path& base_dir, const st
     throw e.in_file(label);
   }
   assembly.base_dir = base_dir;
+  assembly.file = label;
   return assembly;
 }
 

@@ -1,0 +1,268 @@
+// The controller end to end with real plugins: planar_nlink (robot), stay_on_point and
+// follow_input (primitives), qp (solver), loaded through the real registry.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include <vfkit/controller.h>
+#include <vfkit/polytope.h>
+
+#include "allocation_counter.h"
+
+namespace vfkit {
+namespace {
+
+const std::vector<double> kLinks = {0.4, 0.3, 0.2};
+const std::vector<double> kQ0 = {0.3, 0.5, 0.4};
+
+Vector3 planar_tip(const std::vector<double>& q) {
+  double angle = 0, x = 0, y = 0;
+  for (std::size_t i = 0; i < kLinks.size(); ++i) {
+    angle += q[i];
+    x += kLinks[i] * std::cos(angle);
+    y += kLinks[i] * std::sin(angle);
+  }
+  return {x, y, 0.0};
+}
+
+// A 3-link planar arm whose tip must stay within `preferred`/`limit` of where it starts,
+// while the user pulls it along +x.
+Json point_assembly(const Json& constraint, const Vector3& offset = Vector3::Zero()) {
+  const Vector3 x0 = planar_tip(kQ0) + offset;
+  return Json{
+      {"robot", {{"plugin", "planar_nlink"}, {"params", {{"links", kLinks}}}, {"q0", kQ0}}},
+      {"frames", {{{"name", "tip"}, {"link", "tip"}}}},
+      {"fixtures",
+       {{{"name", "point"},
+         {"primitive", "stay_on_point"},
+         {"frame", "tip"},
+         {"weight", 0.0},
+         {"params", {{"point", {x0.x(), x0.y(), x0.z()}}}},
+         {"constraint", constraint}},
+        {{"name", "hand"},
+         {"primitive", "follow_input"},
+         {"frame", "tip"},
+         {"params", {{"rotation", false}}}}}},
+      {"solver", {{"plugin", "qp"}}},
+      {"input", {{"force_gain", 1.0}, {"max_translation", 0.01}}},  // forces in base axes
+      {"bounds", {{"max_joint_step", {0.05}}}},
+  };
+}
+
+struct Built {
+  PluginRegistry registry;
+  std::unique_ptr<Controller> controller;
+  explicit Built(const Json& document)
+      : controller(
+            std::make_unique<Controller>(parse_assembly(document, ".", "test.json"), registry)) {}
+};
+
+std::string build_error(const Json& document) {
+  try {
+    Built built(document);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+const Json kHardLinear = {{"form", "linear"}, {"hyperplanes", 16}, {"preferred", 0.001}};
+
+TEST(Controller, HardLinearConstraintHoldsAndTheMotionIsAsGoodAsTheBestBoundaryPoint) {
+  Built built(point_assembly(kHardLinear));
+  Controller& c = *built.controller;
+  const VectorX q = c.initial_configuration();
+  Vector6 force = Vector6::Zero();
+  force[0] = 5.0;  // desired 5 mm along x this cycle, far outside the 1 mm ball
+  VectorX dq(3);
+  const CycleResult result = c.step(q, force, dq);
+  ASSERT_EQ(result.status, CycleStatus::ok) << result.reason;
+  EXPECT_EQ(result.solve.status, SolverStatus::optimal);
+
+  // The tip's linearised motion J dq stays inside every face of the polyhedron.
+  const FrameState& tip = c.frame_state(0);
+  const Vector3 moved = tip.J_base.topRows<3>() * dq;
+  const std::vector<Vector3> normals = sphere_normals(16);
+  double best_x = std::numeric_limits<double>::infinity();
+  for (const Vector3& n : normals) {
+    EXPECT_LE(n.dot(moved), 0.001 + 1e-9);
+    if (n.x() > 1e-12) best_x = std::min(best_x, 0.001 / n.x());
+  }
+  // Independent optimum bound: the point t e_x on the polyhedron's boundary is reachable (the
+  // arm is redundant in the plane), so the solver's motion is at least as close to 5 mm x.
+  const Vector3 desired(0.005, 0, 0);
+  EXPECT_LE((moved - desired).norm(), (Vector3(best_x, 0, 0) - desired).norm() + 1e-9);
+  EXPECT_GT(moved.x(), 0.0009);  // it did move toward the user's pull
+}
+
+TEST(Controller, SoftConstraintUsesSlackUpToItsBoundAndStiffnessFollowsTheSlackWeight) {
+  Vector6 force = Vector6::Zero();
+  force[0] = 5.0;
+  VectorX dq(3);
+  auto error_after = [&](double slack_weight, double* slack) {
+    Built built(point_assembly({{"form", "linear"},
+                                {"hyperplanes", 16},
+                                {"preferred", 0.001},
+                                {"limit", 0.002},
+                                {"slack_weight", slack_weight}}));
+    const CycleResult r =
+        built.controller->step(built.controller->initial_configuration(), force, dq);
+    EXPECT_EQ(r.status, CycleStatus::ok) << r.reason;
+    *slack = built.controller->fixture_reports()[0].slack;
+    return built.controller->fixture_reports()[0].error_after;
+  };
+  double soft_slack = 0, hard_slack = 0;
+  const double soft = error_after(1e-3, &soft_slack);
+  const double hard = error_after(1e3, &hard_slack);
+  // Soft: the tip goes into the safety region, up to the forbidden boundary and no further.
+  EXPECT_GT(soft, 0.0015);
+  EXPECT_LE(soft_slack, 0.001 + 1e-12);
+  EXPECT_LE(soft, 0.002 / std::cos(M_PI / 4) + 1e-9);
+  // Hard (w_s = 1e3): the slack costs more than the handle objective gains; it stays near the
+  // preferred region.
+  EXPECT_LT(hard, soft);
+  EXPECT_LT(hard_slack, soft_slack);
+}
+
+TEST(Controller, ACycleAllocatesNothingAfterTheFirst) {
+  Built built(point_assembly({{"form", "linear"},
+                              {"hyperplanes", 16},
+                              {"preferred", 0.001},
+                              {"limit", 0.002},
+                              {"slack_weight", 1e-3}}));
+  Controller& c = *built.controller;
+  VectorX q = c.initial_configuration();
+  VectorX dq(3);
+  Vector6 force = Vector6::Zero();
+  ASSERT_EQ(c.step(q, force, dq).status, CycleStatus::ok);
+  vfkit::testing::AllocationScope scope;
+  int ok = 0;
+  for (int k = 0; k < 500; ++k) {
+    force[0] = 3.0 * std::sin(0.01 * k);
+    force[1] = 2.0 * std::cos(0.013 * k);
+    ok += c.step(q, force, dq).status == CycleStatus::ok;
+    q += dq;
+  }
+  EXPECT_EQ(scope.allocations(), 0u);
+  EXPECT_EQ(ok, 500);
+}
+
+TEST(Controller, NonFiniteOrMissizedInputHoldsStillAndTheNextGoodCycleRecovers) {
+  Built built(point_assembly(kHardLinear));
+  Controller& c = *built.controller;
+  const VectorX q = c.initial_configuration();
+  VectorX dq = VectorX::Constant(3, 7.0);
+  Vector6 force = Vector6::Zero();
+  force[0] = 1.0;
+
+  VectorX bad_q = q;
+  bad_q[1] = std::numeric_limits<double>::quiet_NaN();
+  CycleResult r = c.step(bad_q, force, dq);
+  EXPECT_EQ(r.status, CycleStatus::invalid_input);
+  EXPECT_STREQ(r.reason, "joint configuration q has the wrong size or a non-finite value");
+  EXPECT_TRUE(dq.isZero(0.0));
+
+  Vector6 bad_force = force;
+  bad_force[4] = std::numeric_limits<double>::infinity();
+  dq.setConstant(7.0);
+  r = c.step(q, bad_force, dq);
+  EXPECT_EQ(r.status, CycleStatus::invalid_input);
+  EXPECT_STREQ(r.reason, "user input (wrench) has a non-finite value");
+  EXPECT_TRUE(dq.isZero(0.0));
+
+  r = c.step(VectorX::Zero(2), force, dq);
+  EXPECT_EQ(r.status, CycleStatus::invalid_input);
+
+  r = c.step(q, force, dq);
+  EXPECT_EQ(r.status, CycleStatus::ok) << r.reason;
+  EXPECT_GT(dq.norm(), 0.0);
+}
+
+TEST(Controller, StartingBeyondAForbiddenBoundaryThatCannotBeLeftIsInfeasibleAndNamesTheFixture) {
+  Json doc = point_assembly(kHardLinear, Vector3(0.05, 0, 0));  // 50 mm away, 1 mm allowed
+  doc["bounds"]["max_joint_step"] = {1e-4};                     // cannot get back in one cycle
+  Built built(doc);
+  VectorX dq = VectorX::Constant(3, 1.0);
+  const CycleResult r =
+      built.controller->step(built.controller->initial_configuration(), Vector6::Zero(), dq);
+  EXPECT_EQ(r.status, CycleStatus::infeasible);
+  EXPECT_EQ(r.culprit, 0);
+  EXPECT_STREQ(r.reason,
+               "a fixture starts beyond its forbidden boundary and cannot return within the step "
+               "bounds");
+  EXPECT_TRUE(dq.isZero(0.0));
+}
+
+TEST(Controller, StartingInTheSafetyRegionPullsBackInsteadOfFailing) {
+  // 1.5 mm away: outside the preferred 1 mm, inside the 2 mm limit.
+  Json doc = point_assembly({{"form", "linear"},
+                             {"hyperplanes", 16},
+                             {"preferred", 0.001},
+                             {"limit", 0.002},
+                             {"slack_weight", 1e3}},
+                            Vector3(0.0015, 0, 0));
+  doc["fixtures"][0]["weight"] = 1.0;  // the point primitive's objective: hold still
+  Built built(doc);
+  Controller& c = *built.controller;
+  VectorX q = c.initial_configuration();
+  VectorX dq(3);
+  const double before = (planar_tip(kQ0) - (planar_tip(kQ0) + Vector3(0.0015, 0, 0))).norm();
+  const CycleResult r = c.step(q, Vector6::Zero(), dq);
+  ASSERT_EQ(r.status, CycleStatus::ok) << r.reason;
+  q += dq;
+  std::vector<double> q_after(q.data(), q.data() + 3);
+  const double after = (planar_tip(q_after) - (planar_tip(kQ0) + Vector3(0.0015, 0, 0))).norm();
+  EXPECT_LT(after, before - 1e-4);  // the stiff slack pulled the tip toward the preferred region
+}
+
+TEST(Controller, BuildErrorsNameTheFileAndTheJsonPath) {
+  Json doc = point_assembly(kHardLinear);
+  doc["fixtures"][0]["params"].erase("point");
+  EXPECT_EQ(build_error(doc), "test.json: fixtures[0].params.point: required key is missing");
+
+  doc = point_assembly(kHardLinear);
+  doc["fixtures"][0]["primitive"] = "stay_on_pont";
+  EXPECT_EQ(build_error(doc).rfind("test.json: fixtures[0].primitive: unknown primitive plugin "
+                                   "'stay_on_pont' (known: ",
+                                   0),
+            0u)
+      << build_error(doc);
+
+  doc = point_assembly(kHardLinear);
+  doc["robot"]["params"]["links"] = {0.4, -0.3};
+  EXPECT_EQ(build_error(doc).rfind("test.json: robot.params.links", 0), 0u) << build_error(doc);
+
+  doc = point_assembly(kHardLinear);
+  doc["robot"]["q0"] = {0.1};
+  EXPECT_EQ(build_error(doc), "test.json: robot.q0: expected 3 values (the robot's dof), got 1");
+
+  doc = point_assembly(kHardLinear);
+  doc["frames"][0]["link"] = "hand";
+  EXPECT_EQ(build_error(doc).rfind("test.json: frames[0].link: unknown link 'hand' (links: ", 0),
+            0u)
+      << build_error(doc);
+
+  doc = point_assembly({{"form", "nonlinear"}, {"preferred", 0.001}});
+  EXPECT_EQ(build_error(doc),
+            "test.json: solver.plugin: this solver handles linear constraints only, the problem "
+            "has 1 nonlinear constraint(s): use the linear form or a nonlinear solver (sqp, "
+            "ipopt)");
+
+  doc = point_assembly(kHardLinear);
+  doc["fixtures"][1]["constraint"] = kHardLinear;
+  EXPECT_EQ(build_error(doc),
+            "test.json: fixtures[1].constraint: primitive 'follow_input' has no constraint "
+            "(objective only); remove the constraint entry");
+
+  doc = point_assembly({{"form", "linear"}, {"preferred", -0.001}});
+  EXPECT_EQ(build_error(doc).rfind("test.json: fixtures[0].constraint.preferred: expected a "
+                                   "non-negative radius",
+                                   0),
+            0u)
+      << build_error(doc);
+}
+
+}  // namespace
+}  // namespace vfkit
