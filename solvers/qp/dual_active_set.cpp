@@ -1,0 +1,695 @@
+#include "dual_active_set.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Jacobi>
+
+namespace vfkit::qp {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+// A new normal whose component outside the span of the active normals (in the metric of H) is
+// below this fraction of its length is treated as linearly dependent on them.
+constexpr double kDependence = 1e3 * kEps;
+
+bool is_lower_finite(double v) noexcept { return v > -kInfinity; }
+
+// X = L^-1 for lower-triangular L (the strict upper part of X is set to zero), in n^3/3 flops:
+// a triangular solve against the identity would take n^3. Recursive on halves,
+// inv([L11 0; L21 L22]) = [X11 0; -X22 L21 X11  X22], so the bulk is in Eigen's
+// triangular-times-general products; T is scratch of at least n x n.
+void invert_lower(const Eigen::Ref<const MatrixX>& L, Eigen::Ref<MatrixX> X,
+                  Eigen::Ref<MatrixX> T) noexcept {
+  const Eigen::Index n = L.rows();
+  if (n <= 24) {
+    for (Eigen::Index c = 0; c < n; ++c) {
+      for (Eigen::Index i = 0; i < c; ++i) X(i, c) = 0.0;
+      X(c, c) = 1.0 / L(c, c);
+      for (Eigen::Index i = c + 1; i < n; ++i) {
+        double s = 0.0;
+        for (Eigen::Index k = c; k < i; ++k) s += L(i, k) * X(k, c);
+        X(i, c) = -s / L(i, i);
+      }
+    }
+    return;
+  }
+  const Eigen::Index h = n / 2, r = n - h;
+  invert_lower(L.topLeftCorner(h, h), X.topLeftCorner(h, h), T);
+  invert_lower(L.bottomRightCorner(r, r), X.bottomRightCorner(r, r), T);
+  auto Tb = T.topLeftCorner(r, h);
+  Tb.noalias() = L.bottomLeftCorner(r, h) * X.topLeftCorner(h, h).triangularView<Eigen::Lower>();
+  auto X21 = X.bottomLeftCorner(r, h);
+  X21.noalias() = X.bottomRightCorner(r, r).triangularView<Eigen::Lower>() * Tb;
+  X21 = -X21;
+  X.topRightCorner(h, r).setZero();
+}
+bool is_upper_finite(double v) noexcept { return v < kInfinity; }
+
+}  // namespace
+
+void DualActiveSet::configure(int n, int m) {
+  n_ = n;
+  m_ = m;
+  dense_idx_.assign(n, 0);
+  dense_pos_.assign(n, -1);
+  sep_row_.assign(n, -1);
+  row_sep_first_.assign(m, -1);
+  sep_next_.assign(n, -1);
+  sep_list_.assign(n, 0);
+  pending_.assign(n, 0);
+  sep_coef_ = VectorX::Zero(n);
+  sep_h_ = VectorX::Zero(n);
+  Ad_.setZero(m, n);
+  ak_ = VectorX::Zero(n);
+  row_scale_ = VectorX::Zero(m);
+  lbn_ = VectorX::Zero(m);
+  ubn_ = VectorX::Zero(m);
+  row_kind_.assign(m, 0);
+  bound_kind_.assign(n, 0);
+  row_value_ = VectorX::Zero(m);
+  viol_lo_ = VectorX::Zero(m);
+  viol_hi_ = VectorX::Zero(m);
+  lbs_ = VectorX::Zero(m);
+  ubs_ = VectorX::Zero(m);
+  tls_ = VectorX::Zero(m);
+  tus_ = VectorX::Zero(m);
+  L_ = MatrixX::Zero(n, n);
+  J_ = MatrixX::Zero(n, n);
+  R_ = MatrixX::Zero(n, n);
+  scratch_ = MatrixX::Zero(n, n);
+  gd_ = VectorX::Zero(n);
+  xd_ = VectorX::Zero(n);
+  x_ = VectorX::Zero(n);
+  d_ = VectorX::Zero(n);
+  z_ = VectorX::Zero(n);
+  r_ = VectorX::Zero(n);
+  u_ = VectorX::Zero(n);
+  grad_ = VectorX::Zero(n);
+  wmap_.assign(n, -1);
+  wvar_.assign(n, 0);
+  act_id_.assign(n, 0);
+  act_eq_.assign(n, 0);
+  is_active_.assign(2 * m + 2 * n, 0);
+  warm_ids_.assign(n, 0);
+  warm_count_ = 0;
+  q_ = 0;
+  nd_ = 0;
+  neff_ = 0;
+  n_sep_ = 0;
+}
+
+// Splits the variables into dense ones and separable ones, normalises the rows and classifies
+// every constraint side. Returns false if a constraint can never be satisfied on its own
+// (an empty row with a non-zero bound, an infinite lower bound of +inf, ...).
+bool DualActiveSet::analyse(const Problem& p) noexcept {
+  const MatrixX& H = p.H;
+  const MatrixX& A = p.A;
+  nd_ = 0;
+  n_sep_ = 0;
+  std::fill(row_sep_first_.begin(), row_sep_first_.end(), -1);
+  // A sum of absolute values is zero exactly when every term is: vectorised, and exact.
+  auto all_zero_except = [](const auto& col, int skip) {
+    const Eigen::Index size = col.size();
+    return (skip <= 0 || col.head(skip).cwiseAbs().sum() == 0.0) &&
+           (skip + 1 >= size || col.tail(size - skip - 1).cwiseAbs().sum() == 0.0);
+  };
+  // With slack links the Problem contract states the structure (coefficient -1 in its one row,
+  // diagonal H): dq are dense, linked slacks separable. Without links (a QP dump), or with
+  // links to nonlinear rows, every column is examined.
+  bool trusted = opt_.exploit_structure && !p.slacks.empty();
+  for (const SlackLink& link : p.slacks)
+    trusted = trusted && !link.nonlinear && link.row >= 0 && link.row < m_;
+  const int n_dq = p.shape.n_dq;
+  for (int j = 0; j < n_; ++j) {
+    int row = -1;
+    bool separable;
+    if (trusted) {
+      separable = j >= n_dq && H(j, j) > 0.0;
+      if (separable) row = p.slacks[static_cast<std::size_t>(j - n_dq)].row;
+    } else {
+      separable = opt_.exploit_structure && H(j, j) > 0.0 && all_zero_except(H.col(j), j);
+      if (separable) {
+        const double* ac = A.col(j).data();
+        for (int k = 0; k < m_; ++k) {
+          if (ac[k] != 0.0) {
+            row = k;
+            break;
+          }
+        }
+        separable = row < 0 || all_zero_except(A.col(j), row);
+      }
+    }
+    if (separable) {
+      dense_pos_[j] = -1;
+      sep_row_[j] = row;
+      sep_h_[j] = H(j, j);
+      sep_list_[n_sep_++] = j;
+      if (row >= 0) {
+        sep_next_[j] = row_sep_first_[row];
+        row_sep_first_[row] = j;
+      }
+    } else {
+      dense_pos_[j] = nd_;
+      dense_idx_[nd_++] = j;
+      sep_row_[j] = -1;
+    }
+  }
+  dense_prefix_ = nd_ == 0 || dense_idx_[nd_ - 1] == nd_ - 1;
+
+  // Row norms over all columns, then the normalised dense block.
+  auto scale = row_scale_.head(m_);
+  scale.setZero();
+  for (int i = 0; i < nd_; ++i) scale += A.col(dense_idx_[i]).cwiseAbs2();
+  for (int s = 0; s < n_sep_; ++s) {
+    const int j = sep_list_[s];
+    if (sep_row_[j] >= 0) scale[sep_row_[j]] += A(sep_row_[j], j) * A(sep_row_[j], j);
+  }
+  for (int k = 0; k < m_; ++k) scale[k] = scale[k] > 0.0 ? 1.0 / std::sqrt(scale[k]) : 0.0;
+  for (int i = 0; i < nd_; ++i) Ad_.col(i).head(m_) = A.col(dense_idx_[i]).cwiseProduct(scale);
+  for (int s = 0; s < n_sep_; ++s) {
+    const int j = sep_list_[s];
+    sep_coef_[j] = sep_row_[j] >= 0 ? A(sep_row_[j], j) * scale[sep_row_[j]] : 0.0;
+  }
+
+  for (int k = 0; k < m_; ++k) {
+    const double lo = p.lbA[k], hi = p.ubA[k];
+    if (lo >= kInfinity || hi <= -kInfinity) return false;
+    if (scale[k] == 0.0) {  // 0 = a'x for every x
+      if ((is_lower_finite(lo) && lo > 0.0) || (is_upper_finite(hi) && hi < 0.0)) return false;
+      row_kind_[k] = kSkip;
+      continue;
+    }
+    lbn_[k] = is_lower_finite(lo) ? lo * scale[k] : -kInf;
+    ubn_[k] = is_upper_finite(hi) ? hi * scale[k] : kInf;
+    row_kind_[k] = (is_lower_finite(lo) && lo == hi) ? kEquality : kNormal;
+  }
+  const double tol = opt_.tolerance;
+  for (int k = 0; k < m_; ++k) {
+    const bool scan = row_kind_[k] == kNormal;
+    lbs_[k] = scan ? lbn_[k] : -kInf;
+    ubs_[k] = scan ? ubn_[k] : kInf;
+    tls_[k] = lbs_[k] > -kInf ? tol * std::abs(lbs_[k]) : 0.0;
+    tus_[k] = ubs_[k] < kInf ? tol * std::abs(ubs_[k]) : 0.0;
+  }
+  for (int j = 0; j < n_; ++j) {
+    const double lo = p.lb[j], hi = p.ub[j];
+    if (lo >= kInfinity || hi <= -kInfinity) return false;
+    bound_kind_[j] = (is_lower_finite(lo) && lo == hi) ? kEquality : kNormal;
+  }
+  return true;
+}
+
+bool DualActiveSet::factorise(const Problem& p) noexcept {
+  if (nd_ == 0) return true;
+  auto Ld = L_.topLeftCorner(nd_, nd_);
+  if (dense_prefix_) {
+    Ld = p.H.topLeftCorner(nd_, nd_);
+  } else {
+    for (int c = 0; c < nd_; ++c)
+      for (int r = c; r < nd_; ++r) Ld(r, c) = p.H(dense_idx_[r], dense_idx_[c]);
+  }
+  double hmax = Ld.diagonal().cwiseAbs().maxCoeff();
+  Eigen::Ref<MatrixX> Lr(Ld);
+  Eigen::LLT<Eigen::Ref<MatrixX>> llt(Lr);
+  if (llt.info() != Eigen::Success) return false;
+  // Strict convexity, relative to the scale of H: the smallest pivot must not be rounding noise.
+  const double pmin = Ld.diagonal().minCoeff();
+  if (!(pmin * pmin > 1e2 * kEps * hmax)) return false;
+  for (int i = 0; i < nd_; ++i) gd_[i] = p.g[dense_idx_[i]];
+  invert_lower(Ld, scratch_.topLeftCorner(nd_, nd_), R_.topLeftCorner(nd_, nd_));
+  return true;
+}
+
+void DualActiveSet::clear_working_set() noexcept {
+  for (int i = 0; i < q_; ++i) is_active_[act_id_[i]] = 0;
+  for (int w = nd_; w < neff_; ++w) wmap_[wvar_[w]] = -1;
+  q_ = 0;
+  neff_ = nd_;
+}
+
+void DualActiveSet::cold_start(const Problem& p) noexcept {
+  clear_working_set();
+  if (nd_ > 0) {
+    // J = L^-T (L^-1 was computed by factorise()).
+    auto Jd = J_.topLeftCorner(nd_, nd_);
+    Jd = scratch_.topLeftCorner(nd_, nd_).transpose();
+    // Unconstrained minimiser: x = -H^-1 g = -J J' g.
+    d_.head(nd_).noalias() = Jd.triangularView<Eigen::Upper>().transpose() * gd_.head(nd_);
+    xd_.head(nd_).noalias() = Jd.triangularView<Eigen::Upper>() * d_.head(nd_);
+    xd_.head(nd_) = -xd_.head(nd_);
+  }
+  for (int w = 0; w < nd_; ++w) wvar_[w] = dense_idx_[w];
+  for (int s = 0; s < n_sep_; ++s) {
+    const int j = sep_list_[s];
+    x_[j] = -p.g[j] / sep_h_[j];
+  }
+}
+
+double DualActiveSet::value(int id) const noexcept {
+  const int m2 = 2 * m_;
+  if (id < m2) {
+    const int k = id >> 1;
+    double v = 0.0;
+    for (int i = 0; i < nd_; ++i) v += Ad_(k, i) * xd_[i];
+    for (int j = row_sep_first_[k]; j >= 0; j = sep_next_[j]) v += sep_coef_[j] * x_[j];
+    return (id & 1) ? -v : v;
+  }
+  const int j = (id - m2) >> 1;
+  const double v = dense_pos_[j] >= 0 ? xd_[dense_pos_[j]] : x_[j];
+  return (id & 1) ? -v : v;
+}
+
+double DualActiveSet::rhs(int id) const noexcept {
+  const int m2 = 2 * m_;
+  if (id < m2) {
+    const int k = id >> 1;
+    return (id & 1) ? -ubn_[k] : lbn_[k];
+  }
+  const int j = (id - m2) >> 1;
+  return (id & 1) ? -problem_->ub[j] : problem_->lb[j];
+}
+
+void DualActiveSet::activate(int j) noexcept {
+  if (wmap_[j] >= 0) return;
+  const int w = neff_++;
+  wmap_[j] = w;
+  wvar_[w] = j;
+  J_.row(w).head(neff_).setZero();
+  J_.col(w).head(neff_).setZero();
+  J_(w, w) = 1.0 / std::sqrt(sep_h_[j]);
+}
+
+void DualActiveSet::compute_directions(int id) noexcept {
+  const int m2 = 2 * m_;
+  const bool upper = (id & 1) != 0;
+  if (id < m2) {
+    const int k = id >> 1;
+    for (int j = row_sep_first_[k]; j >= 0; j = sep_next_[j]) activate(j);
+    auto d = d_.head(neff_);
+    if (nd_ > 0) {
+      // Small products as inlined dot products: Eigen's out-of-line gemv costs more than
+      // the arithmetic at these sizes.
+      for (int i = 0; i < nd_; ++i) ak_[i] = Ad_(k, i);
+      for (int c = 0; c < neff_; ++c) d[c] = J_.col(c).head(nd_).dot(ak_.head(nd_));
+    } else {
+      d.setZero();
+    }
+    for (int j = row_sep_first_[k]; j >= 0; j = sep_next_[j])
+      d += sep_coef_[j] * J_.row(wmap_[j]).head(neff_).transpose();
+    if (upper) d = -d;
+  } else {
+    const int j = (id - m2) >> 1;
+    int w = dense_pos_[j];
+    if (w < 0) {
+      activate(j);
+      w = wmap_[j];
+    }
+    if (upper) {
+      d_.head(neff_) = -J_.row(w).head(neff_).transpose();
+    } else {
+      d_.head(neff_) = J_.row(w).head(neff_).transpose();
+    }
+  }
+  const int nfree = neff_ - q_;
+  const double d2 = nfree > 0 ? d_.segment(q_, nfree).norm() : 0.0;
+  const double dn = d_.head(neff_).norm();
+  dependent_ = !(d2 > kDependence * dn);
+  if (nfree > 0) {
+    auto z = z_.head(neff_);
+    z = J_.col(q_).head(neff_) * d_[q_];
+    for (int c = q_ + 1; c < neff_; ++c) z += J_.col(c).head(neff_) * d_[c];
+  } else {
+    z_.head(neff_).setZero();
+  }
+  if (q_ > 0) {
+    r_.head(q_) = d_.head(q_);
+    R_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().solveInPlace(r_.head(q_));
+  }
+  ztn_ = normal_dot_z(id);
+}
+
+double DualActiveSet::normal_dot_z(int id) const noexcept {
+  const int m2 = 2 * m_;
+  double v;
+  if (id < m2) {
+    const int k = id >> 1;
+    v = 0.0;
+    for (int i = 0; i < nd_; ++i) v += Ad_(k, i) * z_[i];
+    for (int j = row_sep_first_[k]; j >= 0; j = sep_next_[j]) v += sep_coef_[j] * z_[wmap_[j]];
+  } else {
+    const int j = (id - m2) >> 1;
+    v = z_[dense_pos_[j] >= 0 ? dense_pos_[j] : wmap_[j]];
+  }
+  return (id & 1) ? -v : v;
+}
+
+void DualActiveSet::step_primal(double t) noexcept {
+  if (nd_ > 0) xd_.head(nd_) += t * z_.head(nd_);
+  for (int w = nd_; w < neff_; ++w) x_[wvar_[w]] += t * z_[w];
+}
+
+// (J_i, J_i+1) <- (c J_i + s J_i+1, c J_i+1 - s J_i) over the working rows, vectorised.
+void DualActiveSet::rotate_columns(int i, double c, double s) noexcept {
+  auto x = J_.col(i).head(neff_);
+  auto y = J_.col(i + 1).head(neff_);
+  Eigen::internal::apply_rotation_in_the_plane(x, y, Eigen::JacobiRotation<double>(c, s));
+}
+
+// Appends constraint `id` (whose d = J'n is in d_) to the active set: rotations zero d below
+// position q, the same rotations update J, and d's head becomes R's new column.
+void DualActiveSet::add_active(int id, double multiplier, bool equality) noexcept {
+  for (int j = neff_ - 1; j > q_; --j) {
+    const double b = d_[j];
+    if (b == 0.0) continue;
+    const double a = d_[j - 1];
+    const double h = std::sqrt(a * a + b * b);
+    const double c = a / h, s = b / h;
+    d_[j - 1] = h;
+    d_[j] = 0.0;
+    rotate_columns(j - 1, c, s);
+  }
+  R_.col(q_).head(q_ + 1) = d_.head(q_ + 1);
+  act_id_[q_] = id;
+  act_eq_[q_] = equality ? 1 : 0;
+  u_[q_] = multiplier;
+  is_active_[id] = 1;
+  ++q_;
+}
+
+// Removes the active constraint at `position`: R's columns shift left and the Hessenberg
+// entries left behind are rotated away, with the same rotations applied to J's columns.
+void DualActiveSet::drop_active(int position) noexcept {
+  is_active_[act_id_[position]] = 0;
+  for (int i = position; i + 1 < q_; ++i) {
+    act_id_[i] = act_id_[i + 1];
+    act_eq_[i] = act_eq_[i + 1];
+    u_[i] = u_[i + 1];
+    R_.col(i).head(i + 2) = R_.col(i + 1).head(i + 2);
+  }
+  --q_;
+  for (int i = position; i < q_; ++i) {
+    const double a = R_(i, i), b = R_(i + 1, i);
+    if (b == 0.0) continue;
+    const double h = std::sqrt(a * a + b * b);
+    const double c = a / h, s = b / h;
+    R_(i, i) = h;
+    R_(i + 1, i) = 0.0;
+    for (int col = i + 1; col < q_; ++col) {
+      const double t0 = R_(i, col), t1 = R_(i + 1, col);
+      R_(i, col) = c * t0 + s * t1;
+      R_(i + 1, col) = c * t1 - s * t0;
+    }
+    rotate_columns(i, c, s);
+  }
+}
+
+double DualActiveSet::x_norm() const noexcept {
+  double s = nd_ > 0 ? xd_.head(nd_).squaredNorm() : 0.0;
+  for (int i = 0; i < n_sep_; ++i) s += x_[sep_list_[i]] * x_[sep_list_[i]];
+  return std::sqrt(s);
+}
+
+// Adds `id` as an equality of the current working set whatever the sign of its multiplier:
+// the new point minimises the objective on the enlarged set of equalities.
+DualActiveSet::Outcome DualActiveSet::force_add(int id, bool equality) noexcept {
+  const double b = rhs(id);
+  const double s = value(id) - b;
+  compute_directions(id);
+  if (dependent_) {
+    if (!equality) return Outcome::ok;  // a warm-start constraint already implied: skip it
+    return std::abs(s) <= opt_.tolerance * (std::abs(b) + x_norm()) ? Outcome::ok
+                                                                    : Outcome::infeasible;
+  }
+  const double t = -s / ztn_;
+  step_primal(t);
+  if (q_ > 0) u_.head(q_) -= t * r_.head(q_);
+  add_active(id, t, equality);
+  ++iterations_;
+  return Outcome::ok;
+}
+
+// The Goldfarb-Idnani iteration from a dual-feasible working set.
+DualActiveSet::Outcome DualActiveSet::iterate() noexcept {
+  const int m2 = 2 * m_;
+  const double tol = opt_.tolerance;
+  const Problem& p = *problem_;
+  bool first_pass = true;
+  for (;;) {
+    // Most violated constraint, in normalised units.
+    if (nd_ > 0) {
+      auto rv = row_value_.head(m_);
+      rv = Ad_.col(0).head(m_) * xd_[0];
+      for (int i = 1; i < nd_; ++i) rv += Ad_.col(i).head(m_) * xd_[i];
+    } else {
+      row_value_.head(m_).setZero();
+    }
+    for (int s = 0; s < n_sep_; ++s) {
+      const int j = sep_list_[s];
+      if (sep_row_[j] >= 0) row_value_[sep_row_[j]] += sep_coef_[j] * x_[j];
+    }
+    // Score = violation - tolerance * (|b| + ||x||); the largest positive score enters.
+    // Rows are scored as whole vectors (skipped and equality rows have infinite scan bounds);
+    // an active row can only come out on top through rounding beyond the tolerance, and then
+    // the rows are scanned again one by one, excluding active ones.
+    const double xn = x_norm();
+    const double txn = tol * xn;
+    int best_id = -1;
+    double best = 0.0;
+    if (m_ > 0) {
+      auto rv = row_value_.head(m_);
+      auto vlo = viol_lo_.head(m_);
+      auto vhi = viol_hi_.head(m_);
+      vlo = (lbs_.head(m_) - rv) - tls_.head(m_);
+      vhi = (rv - ubs_.head(m_)) - tus_.head(m_);
+      Eigen::Index klo = 0, khi = 0;
+      const double mlo = vlo.maxCoeff(&klo) - txn;
+      const double mhi = vhi.maxCoeff(&khi) - txn;
+      const int id = mlo >= mhi ? 2 * static_cast<int>(klo) : 2 * static_cast<int>(khi) + 1;
+      const double score = std::max(mlo, mhi);
+      if (score > 0.0 && !is_active_[id]) {
+        best = score;
+        best_id = id;
+      } else if (score > 0.0) {
+        for (int k = 0; k < m_; ++k) {
+          if (vlo[k] - txn > best && !is_active_[2 * k]) {
+            best = vlo[k] - txn;
+            best_id = 2 * k;
+          }
+          if (vhi[k] - txn > best && !is_active_[2 * k + 1]) {
+            best = vhi[k] - txn;
+            best_id = 2 * k + 1;
+          }
+        }
+      }
+    }
+    // Bounds of dense and working variables; a separable variable outside the working space
+    // sits at its own minimiser -g_j / h_j and never moves, so it is checked on the first pass.
+    auto check_bound = [&](int j, double v) {
+      if (bound_kind_[j] != kNormal) return;
+      const double lo = p.lb[j], hi = p.ub[j];
+      const int id = m2 + 2 * j;
+      const double slo = (lo - v) - tol * std::abs(lo) - txn;
+      const double shi = (v - hi) - tol * std::abs(hi) - txn;
+      if (slo > best && !is_active_[id]) {
+        best = slo;
+        best_id = id;
+      } else if (shi > best && !is_active_[id + 1]) {
+        best = shi;
+        best_id = id + 1;
+      }
+    };
+    for (int i = 0; i < nd_; ++i) check_bound(dense_idx_[i], xd_[i]);
+    if (first_pass) {
+      n_pending_ = 0;
+      for (int i = 0; i < n_sep_; ++i) {
+        const int j = sep_list_[i];
+        if (wmap_[j] < 0 && (x_[j] < p.lb[j] || x_[j] > p.ub[j])) pending_[n_pending_++] = j;
+        check_bound(j, x_[j]);
+      }
+      first_pass = false;
+    } else {
+      for (int w = nd_; w < neff_; ++w) check_bound(wvar_[w], x_[wvar_[w]]);
+      for (int i = 0; i < n_pending_; ++i)
+        if (wmap_[pending_[i]] < 0) check_bound(pending_[i], x_[pending_[i]]);
+    }
+    if (best_id < 0) return Outcome::ok;
+
+    const int id = best_id;
+    const double b = rhs(id);
+    double s = value(id) - b;
+    double u_new = 0.0;
+    for (;;) {
+      if (iterations_ >= max_iter_) return Outcome::max_iterations;
+      compute_directions(id);
+      // Dual step limit: the first active inequality whose multiplier reaches zero.
+      double t1 = kInf;
+      int leave = -1;
+      for (int i = 0; i < q_; ++i) {
+        if (act_eq_[i] || !(r_[i] > 0.0)) continue;
+        const double ratio = u_[i] / r_[i];
+        if (ratio < t1) {
+          t1 = ratio;
+          leave = i;
+        }
+      }
+      const double t2 = dependent_ ? kInf : -s / ztn_;
+      if (t1 == kInf && t2 == kInf) return Outcome::infeasible;
+      ++iterations_;
+      if (dependent_) {  // no primal direction: move the multipliers only
+        u_.head(q_) -= t1 * r_.head(q_);
+        u_new += t1;
+        drop_active(leave);
+        continue;
+      }
+      const double t = std::min(t1, t2);
+      if (!std::isfinite(t) || !std::isfinite(ztn_)) return Outcome::numerical_error;
+      step_primal(t);
+      if (q_ > 0) u_.head(q_) -= t * r_.head(q_);
+      u_new += t;
+      if (t2 <= t1) {
+        add_active(id, u_new, false);
+        break;
+      }
+      drop_active(leave);
+      s = value(id) - b;
+    }
+  }
+}
+
+void DualActiveSet::scatter_x(Eigen::Ref<VectorX> x) const noexcept {
+  for (int i = 0; i < nd_; ++i) x[dense_idx_[i]] = xd_[i];
+  for (int s = 0; s < n_sep_; ++s) x[sep_list_[s]] = x_[sep_list_[s]];
+}
+
+// ||Hx + g - sum_i u_i n_i||_inf in the problem's own units.
+double DualActiveSet::stationarity(const Problem& p, const Eigen::Ref<const VectorX>& x) noexcept {
+  auto grad = grad_.head(n_);
+  if (dense_prefix_) {
+    if (nd_ > 0) grad.head(nd_).noalias() = p.H.topLeftCorner(nd_, nd_) * x.head(nd_);
+    for (int s = 0; s < n_sep_; ++s) grad[sep_list_[s]] = sep_h_[sep_list_[s]] * x[sep_list_[s]];
+  } else {
+    grad.noalias() = p.H * x;
+  }
+  grad += p.g;
+  const int m2 = 2 * m_;
+  for (int i = 0; i < q_; ++i) {
+    const int id = act_id_[i];
+    const double sign = (id & 1) ? -1.0 : 1.0;
+    if (id < m2) {
+      const int k = id >> 1;
+      grad -= (sign * u_[i] * row_scale_[k]) * p.A.row(k).transpose();
+    } else {
+      grad[(id - m2) >> 1] -= sign * u_[i];
+    }
+  }
+  return grad.lpNorm<Eigen::Infinity>();
+}
+
+SolveInfo DualActiveSet::solve(const Problem& p, Eigen::Ref<VectorX> x) noexcept {
+  SolveInfo info;
+  problem_ = &p;
+  iterations_ = 0;
+  warm_used_ = false;
+  max_iter_ = opt_.max_iterations;
+  clear_working_set();
+
+  auto finish = [&](SolverStatus status) {
+    info.status = status;
+    info.iterations = iterations_;
+    problem_ = nullptr;
+    return info;
+  };
+
+  if (!analyse(p)) {
+    nd_ = 0;
+    neff_ = 0;
+    return finish(SolverStatus::infeasible);
+  }
+  if (!factorise(p)) {
+    neff_ = nd_;
+    return finish(SolverStatus::numerical_error);
+  }
+  cold_start(p);
+
+  const int m2 = 2 * m_;
+  auto add_equalities = [&]() -> Outcome {
+    for (int k = 0; k < m_; ++k) {
+      if (row_kind_[k] != kEquality) continue;
+      const Outcome o = force_add(2 * k, true);
+      if (o != Outcome::ok) return o;
+    }
+    for (int j = 0; j < n_; ++j) {
+      if (bound_kind_[j] != kEquality) continue;
+      const Outcome o = force_add(m2 + 2 * j, true);
+      if (o != Outcome::ok) return o;
+    }
+    return Outcome::ok;
+  };
+
+  Outcome outcome = add_equalities();
+  if (outcome == Outcome::ok && opt_.warm_start && warm_count_ > 0) {
+    const int q_eq = q_;
+    for (int w = 0; w < warm_count_; ++w) {
+      const int id = warm_ids_[w];
+      if (is_active_[id]) continue;
+      if (id < m2) {
+        const int k = id >> 1;
+        if (row_kind_[k] != kNormal) continue;
+        if ((id & 1) ? !(ubn_[k] < kInf) : !(lbn_[k] > -kInf)) continue;
+      } else {
+        const int j = (id - m2) >> 1;
+        if (bound_kind_[j] != kNormal) continue;
+        if ((id & 1) ? !is_upper_finite(p.ub[j]) : !is_lower_finite(p.lb[j])) continue;
+      }
+      force_add(id, false);
+    }
+    // The warm point is a valid start only if every inequality multiplier is non-negative.
+    double umax = 0.0;
+    for (int i = q_eq; i < q_; ++i) umax = std::max(umax, std::abs(u_[i]));
+    bool dual_feasible = true;
+    for (int i = q_eq; i < q_; ++i) {
+      if (u_[i] < 0.0) {
+        if (u_[i] < -1e3 * kEps * umax) {
+          dual_feasible = false;
+          break;
+        }
+        u_[i] = 0.0;
+      }
+    }
+    if (dual_feasible) {
+      warm_used_ = true;
+    } else {
+      cold_start(p);
+      outcome = add_equalities();
+    }
+  }
+  if (outcome == Outcome::ok) outcome = iterate();
+
+  scatter_x(x);
+  switch (outcome) {
+    case Outcome::ok: {
+      info.kkt_residual = stationarity(p, x);
+      warm_count_ = 0;
+      for (int i = 0; i < q_; ++i)
+        if (!act_eq_[i]) warm_ids_[warm_count_++] = act_id_[i];
+      if (!x.allFinite()) return finish(SolverStatus::numerical_error);
+      return finish(SolverStatus::optimal);
+    }
+    case Outcome::infeasible:
+      warm_count_ = 0;
+      return finish(SolverStatus::infeasible);
+    case Outcome::max_iterations:
+      warm_count_ = 0;
+      return finish(SolverStatus::max_iterations);
+    case Outcome::numerical_error:
+      break;
+  }
+  warm_count_ = 0;
+  return finish(SolverStatus::numerical_error);
+}
+
+}  // namespace vfkit::qp
