@@ -1,0 +1,6 @@
+include(${PROJECT_SOURCE_DIR}/tests/conformance/conformance.cmake)
+
+vfkit_add_plugin(lsi KIND solver
+  SOURCES lsi.cpp
+  TEST lsi_test.cpp
+  TEST_LINK vfkit_conformance vfkit_test_support)
