@@ -1,4 +1,5 @@
-// Google Benchmark program for the `qp` solver plugin on the problems of issue 5's targets:
+// Google Benchmark program for the `qp` solver plugin on the problems of issue 5's targets
+// (and the `lsi` plugin, the paper's method, on the first two):
 //   hard, one frame, N = 16        7 variables, 16 rows
 //   soft, two frames, N = 16      39 variables (7 dq + 32 slacks), 32 rows
 //   soft, two frames, N = 32      71 variables, 64 rows
@@ -39,8 +40,9 @@ const PluginRegistry& registry() {
 // controller's assembly does every cycle, which also brings it into cache) and times the solve
 // alone with the solver's own clock (SolveInfo::solve_time_us, the number `vfkit bench`
 // reports). `median_us` and `p99_us` are over the solves of one run.
-void run(benchmark::State& state, const std::vector<Problem>& problems, const Json& params) {
-  PluginPtr<Solver> solver = registry().create_solver("qp", params, {});
+void run(benchmark::State& state, const std::vector<Problem>& problems, const Json& params,
+         const char* plugin = "qp") {
+  PluginPtr<Solver> solver = registry().create_solver(plugin, params, {});
   solver->configure(problems.front().shape);
   Problem current = problems.front();
   VectorX x = VectorX::Zero(problems.front().shape.n());
@@ -133,6 +135,18 @@ void BM_HardOneFrameN16_Sequence_Warm(benchmark::State& s) { run(s, hard_sequenc
 void BM_SoftTwoFrameN16_Sequence_Cold(benchmark::State& s) { run(s, soft_sequence(), kCold); }
 void BM_SoftTwoFrameN16_Sequence_Warm(benchmark::State& s) { run(s, soft_sequence(), kWarm); }
 
+// The paper's own method (lsi plugin) on the same problems, for Table III.
+void BM_Lsi_HardOneFrameN16(benchmark::State& state) {
+  static const auto problems = scattered(
+      [](unsigned s, double ph) { return conformance::make_hard_one_frame(16, s, ph); }, 8);
+  run(state, problems, Json::object(), "lsi");
+}
+void BM_Lsi_SoftTwoFrameN16(benchmark::State& state) {
+  static const auto problems = scattered(
+      [](unsigned s, double ph) { return conformance::make_soft_two_frame(16, s, ph); }, 8);
+  run(state, problems, Json::object(), "lsi");
+}
+
 BENCHMARK(BM_HardOneFrameN16_Cold)->UseManualTime();
 BENCHMARK(BM_SoftTwoFrameN16_Cold)->UseManualTime();
 BENCHMARK(BM_SoftTwoFrameN16_ColdDump)->UseManualTime();
@@ -143,6 +157,8 @@ BENCHMARK(BM_HardOneFrameN16_Sequence_Cold)->UseManualTime();
 BENCHMARK(BM_HardOneFrameN16_Sequence_Warm)->UseManualTime();
 BENCHMARK(BM_SoftTwoFrameN16_Sequence_Cold)->UseManualTime();
 BENCHMARK(BM_SoftTwoFrameN16_Sequence_Warm)->UseManualTime();
+BENCHMARK(BM_Lsi_HardOneFrameN16)->UseManualTime();
+BENCHMARK(BM_Lsi_SoftTwoFrameN16)->UseManualTime();
 
 }  // namespace
 
