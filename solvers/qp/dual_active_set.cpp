@@ -17,6 +17,7 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 constexpr double kDependence = 1e3 * kEps;
 
 bool is_lower_finite(double v) noexcept { return v > -kInfinity; }
+bool is_upper_finite(double v) noexcept { return v < kInfinity; }
 
 // X = L^-1 for lower-triangular L (the strict upper part of X is set to zero), in n^3/3 flops:
 // a triangular solve against the identity would take n^3. Recursive on halves,
@@ -47,7 +48,6 @@ void invert_lower(const Eigen::Ref<const MatrixX>& L, Eigen::Ref<MatrixX> X,
   X21 = -X21;
   X.topRightCorner(h, r).setZero();
 }
-bool is_upper_finite(double v) noexcept { return v < kInfinity; }
 
 }  // namespace
 

@@ -719,6 +719,19 @@ std::vector<QpCase> qp_cases() {
                                 without_slack_links(make_soft_two_frame(16, seed))));
   }
   cases.push_back(certificate("fixture_soft_two_frame_n32", make_soft_two_frame(32, 7u)));
+  for (unsigned seed : {11u, 12u, 13u, 14u}) {
+    cases.push_back(certificate("fixture_soft_two_frame_n4_s" + std::to_string(seed),
+                                make_soft_two_frame(4, seed, 0.3 * seed)));
+    cases.push_back(certificate("fixture_soft_two_frame_n8_s" + std::to_string(seed),
+                                make_soft_two_frame(8, seed, 0.3 * seed)));
+  }
+  // Random medium problems (beyond enumeration), feasible by construction, by certificate.
+  std::mt19937 medium(4242u);
+  for (int i = 0; i < 16; ++i) {
+    const int n = 6 + i % 10, m = 8 + (i * 7) % 18;
+    cases.push_back(
+        certificate("random_medium_" + std::to_string(i), random_feasible(medium, n, m)));
+  }
   cases.push_back(certificate("fixture_hard_one_frame_n64", make_hard_one_frame(64, 8u)));
   cases.push_back(certificate("fixture_chain_100dof_32rows", make_chain(100, 32, 9u)));
   return cases;
