@@ -138,12 +138,12 @@ void BM_SoftTwoFrameN16_Sequence_Warm(benchmark::State& s) { run(s, soft_sequenc
 // The paper's own method (lsi plugin) on the same problems, for Table III.
 void BM_Lsi_HardOneFrameN16(benchmark::State& state) {
   static const auto problems = scattered(
-      [](unsigned s, double ph) { return conformance::make_hard_one_frame(16, s, ph); }, 8);
+      [](unsigned s, double ph) { return conformance::make_hard_one_frame(16, s, ph); }, 200);
   run(state, problems, Json::object(), "lsi");
 }
 void BM_Lsi_SoftTwoFrameN16(benchmark::State& state) {
   static const auto problems = scattered(
-      [](unsigned s, double ph) { return conformance::make_soft_two_frame(16, s, ph); }, 8);
+      [](unsigned s, double ph) { return conformance::make_soft_two_frame(16, s, ph); }, 200);
   run(state, problems, Json::object(), "lsi");
 }
 
