@@ -10,6 +10,10 @@ endif()
 
 vfkit_add_plugin(sqp KIND solver SOURCES sqp.cpp LINK ${vfkit_sqp_nlopt}
                  TEST sqp_test.cpp TEST_LINK vfkit_conformance vfkit_test_support)
+# The end-to-end tests drive a controller with these plugins, and cross-check against ipopt.
+if(TARGET sqp_test)
+  add_dependencies(sqp_test ipopt planar_nlink stay_on_point follow_input)
+endif()
 
 # Microbenchmarks of the nonlinear-form solvers (sqp and ipopt, loaded as plugins).
 if(VFKIT_BUILD_BENCHMARKS)

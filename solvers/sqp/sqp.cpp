@@ -26,7 +26,7 @@ struct SqpParams {
   double max_time = 1e-3;
   double tolerance = 1e-10;
   double feasibility_tolerance = 1e-9;
-  double kkt_tolerance = 1e-8;
+  double kkt_tolerance = 1e-7;
   std::string preconditioning = "cholesky";
   bool warm_start = true;
 
@@ -164,10 +164,11 @@ class SqpSolver final : public Solver {
     // Every tolerance below is in the scaled variables z (unit-sized, see README), so it is
     // set once here and holds for every problem scale.
     nlopt_set_min_objective(opt_.get(), &SqpSolver::objective_callback, this);
-    // f is quadratic near the solution, so a change of f by tolerance^2 corresponds to a
-    // step of length tolerance.
-    nlopt_set_ftol_rel(opt_.get(), params_.tolerance * params_.tolerance);
-    nlopt_set_ftol_abs(opt_.get(), params_.tolerance * params_.tolerance);
+    // No test on f: near a constrained minimum f changes by the square of the step, so it
+    // stagnates in double precision once the step is below about 1e-8 and would stop SLSQP
+    // there. Convergence is the step (xtol) and, independently, the KKT check after the run.
+    nlopt_set_ftol_rel(opt_.get(), 0.0);
+    nlopt_set_ftol_abs(opt_.get(), 0.0);
     nlopt_set_xtol_rel(opt_.get(), params_.tolerance);
     nlopt_set_xtol_abs1(opt_.get(), params_.tolerance);
     // Line-search evaluations are capped too (a safety net; the iteration cap is enforced in

@@ -11,6 +11,7 @@
 #include "allocation_counter.h"
 #include "conformance_suite.h"
 #include "nlp_problems.h"
+#include "vfkit/controller.h"
 #include "vfkit/plugin_registry.h"
 
 namespace vfkit {
@@ -428,6 +429,90 @@ TEST(Sqp, AllocatesOnlyNloptsWorkArrayPerSolve) {
     EXPECT_EQ(info.status, SolverStatus::optimal);
     EXPECT_EQ(allocations, 1u) << (warm ? "warm" : "cold");
   }
+}
+
+// End to end through the controller: a 3-link planar arm (planar_nlink) whose tip must stay
+// within 1 mm of where it starts (stay_on_point, nonlinear form), pulled 5 mm along +x by the
+// user (follow_input). The nonlinear constraint is the disc itself, so the commanded motion is
+// the closest point of the disc to the pull, (1 mm, 0): sqp and ipopt must both find it.
+Json planar_point_assembly(const char* solver) {
+  return Json{
+      {"robot",
+       {{"plugin", "planar_nlink"},
+        {"params", {{"links", {0.4, 0.3, 0.2}}}},
+        {"q0", {0.3, 0.5, 0.4}}}},
+      {"frames", {{{"name", "tip"}, {"link", "tip"}}}},
+      {"fixtures",
+       {{{"name", "point"},
+         {"primitive", "stay_on_point"},
+         {"frame", "tip"},
+         {"weight", 0.0},
+         {"params",
+          {{"point",
+            {0.4 * std::cos(0.3) + 0.3 * std::cos(0.8) + 0.2 * std::cos(1.2),
+             0.4 * std::sin(0.3) + 0.3 * std::sin(0.8) + 0.2 * std::sin(1.2), 0.0}}}},
+         {"constraint", {{"form", "nonlinear"}, {"preferred", 0.001}}}},
+        {{"name", "hand"},
+         {"primitive", "follow_input"},
+         {"frame", "tip"},
+         {"params", {{"rotation", false}}}}}},
+      {"solver", {{"plugin", solver}, {"params", {{"max_time", 1.0}}}}},
+      {"input", {{"force_gain", 1.0}, {"max_translation", 0.01}}},
+      {"bounds", {{"max_joint_step", {0.05}}}},
+  };
+}
+
+TEST(Sqp, DrivesTheControllerOntoTheNonlinearBoundaryLikeIpopt) {
+  PluginRegistry registry;
+  Vector6 force = Vector6::Zero();
+  force[0] = 5.0;
+  VectorX moved[2];
+  int k = 0;
+  for (const char* solver : {"sqp", "ipopt"}) {
+    Controller c(parse_assembly(planar_point_assembly(solver), ".", "test.json"), registry);
+    VectorX dq(3);
+    const CycleResult r = c.step(c.initial_configuration(), force, dq);
+    ASSERT_EQ(r.status, CycleStatus::ok) << solver << ": " << r.reason;
+    EXPECT_EQ(r.solve.status, SolverStatus::optimal) << solver;
+    moved[k] = c.frame_state(0).J_base.topRows<3>() * dq;
+    EXPECT_NEAR(moved[k].x(), 0.001, 1e-9) << solver;
+    EXPECT_NEAR(moved[k].y(), 0.0, 1e-9) << solver;
+    EXPECT_LE(c.fixture_reports()[0].constraint, 1e-12) << solver;  // metres
+    ++k;
+  }
+  EXPECT_LE((moved[0] - moved[1]).norm(), 1e-9);
+}
+
+// A sequence of cycles with the sqp solver: every cycle ok, and each allocates only the work
+// array NLopt's SLSQP mallocs per nlopt_optimize call: once per pass, so 1 for a cycle solved
+// in one pass and at most max_passes (3) (the controller itself allocates nothing).
+TEST(Sqp, ControllerCyclesAllocateOnlyNloptsWorkArrays) {
+  PluginRegistry registry;
+  Controller c(parse_assembly(planar_point_assembly("sqp"), ".", "test.json"), registry);
+  VectorX q = c.initial_configuration();
+  VectorX dq(3);
+  Vector6 force = Vector6::Zero();
+  force[0] = 2.0;
+  ASSERT_EQ(c.step(q, force, dq).status, CycleStatus::ok);
+  int single_pass = 0;
+  for (int cycle = 0; cycle < 40; ++cycle) {
+    q += dq;
+    force[1] = std::sin(0.3 * cycle);
+    std::size_t allocations = 0;
+    CycleResult r;
+    {
+      testing::AllocationScope scope;
+      r = c.step(q, force, dq);
+      allocations = scope.allocations();
+    }
+    ASSERT_EQ(r.status, CycleStatus::ok)
+        << cycle << ": " << r.reason << ", " << to_string(r.solve.status) << " after "
+        << r.solve.iterations << " iterations";
+    EXPECT_GE(allocations, 1u) << cycle;
+    EXPECT_LE(allocations, 3u) << cycle;
+    single_pass += allocations == 1u ? 1 : 0;
+  }
+  EXPECT_GE(single_pass, 35) << "most cycles are solved in one SLSQP pass";
 }
 
 // The shared QP conformance set (tests/conformance): linear rows only, every case cold and
