@@ -1,0 +1,135 @@
+#!/usr/bin/env python3
+"""Writes the experiment assemblies of configs/ (the paper's Section IV-V scenarios).
+
+The port-and-path variants differ only in the constraint form and the slack weight, so they
+are generated from one description here to keep them in step. Run from anywhere:
+    python3 tools/make_configs.py
+"""
+import json
+import math
+import pathlib
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+CONFIGS = ROOT / "configs"
+
+# The paper's geometry (Section IV): sinusoid of 20 mm amplitude and 15 mm wavelength, the
+# port 30 mm above its centre. The tip starts at the curve's first end, x = -7.5 mm.
+AMPLITUDE, WAVELENGTH = 0.02, 0.015
+START, END = -0.0075, 0.0075
+PORT = [0.0, 0.0, 0.03]
+# Regions (m): preferred radius and forbidden boundary of the tip (path) and shaft (port).
+PATH_REGIONS = (0.00025, 0.002)
+PORT_REGIONS = (0.00025, 0.0015)
+HYPERPLANES = 16
+W_SOFT, W_HARD = 1e-3, 1e3
+
+
+def steady_hand_q0(p_tip):
+    """Joint values that put the tip at p_tip with the shaft through the port (RCM at
+    (0, 0, 0.05) + stages, tool holder 0.05 above it, tool 0.1 long, q6 = q7 = 0)."""
+    d = [p_tip[i] - PORT[i] for i in range(3)]
+    n = math.sqrt(sum(v * v for v in d))
+    d = [v / n for v in d]  # shaft direction, down towards the tip
+    # R e_z = (sin q5, sin q4 cos q5, -cos q4 cos q5)
+    q5 = math.asin(d[0])
+    q4 = math.atan2(d[1], -d[2])
+    stage = [p_tip[i] - (0.05 if i == 2 else 0.0) - 0.05 * d[i] for i in range(3)]
+    return [round(v, 12) for v in stage + [q4, q5, 0.0, 0.0]]
+
+
+def port_and_path(form, w_s, scenario, name, description):
+    constraint = {"form": form}
+    if form == "linear":
+        constraint["hyperplanes"] = HYPERPLANES
+    path = dict(constraint, preferred=PATH_REGIONS[0], limit=PATH_REGIONS[1], slack_weight=w_s)
+    port = dict(constraint, preferred=PORT_REGIONS[0], limit=PORT_REGIONS[1], slack_weight=w_s)
+    return {
+        "name": name,
+        "description": description,
+        "robot": {
+            "plugin": "steady_hand",
+            # RCM tilts to +-45 deg: the curve's crests need ~34 deg about x through the port.
+            "params": {
+                "joint_lower": [-0.05, -0.05, -0.05, -0.7854, -0.7854, -3.14159265, -0.025],
+                "joint_upper": [0.05, 0.05, 0.05, 0.7854, 0.7854, 3.14159265, 0.025],
+            },
+            "q0": steady_hand_q0([START, 0.0, 0.0]),
+        },
+        "frames": [
+            {"name": "tip", "link": "tool_tip"},
+            {"name": "handle", "link": "handle"},
+            {"name": "shaft", "type": "closest_point", "link": "tool_holder", "target": PORT},
+        ],
+        "fixtures": [
+            {"name": "path", "primitive": "follow_curve", "frame": "tip", "weight": 0.0,
+             "params": {"sinusoid": {"amplitude": AMPLITUDE, "wavelength": WAVELENGTH,
+                                     "start": START, "end": END}},
+             "constraint": path},
+            {"name": "port", "primitive": "port", "frame": "shaft", "weight": 0.0,
+             "params": {"port": PORT},
+             "constraint": port},
+            {"name": "hand", "primitive": "follow_input", "frame": "handle", "weight": 1.0,
+             "params": {"rotation": False}},
+        ],
+        "solver": {"plugin": "qp" if form == "linear" else "sqp"},
+        "input": {"frame": "handle", "force_gain": 0.01},
+        "bounds": {"max_joint_step": [0.001]},
+        "period": 0.001,
+        "scenario": scenario,
+    }
+
+
+# Table III's experiment: the user carries the tip from one end of the curve to the other.
+# Through the port the tip moves opposite to the handle (handle axes: x = base x, y = -base y),
+# so the user pushes the handle against each quarter-wave chord of the curve in turn: a 4 N
+# force, constant along each chord, turned in 0.1 s when the tip has reached the trough (2.2 s)
+# and the crest (6.4 s). (A force constant along the curve's axis alone barely moves the tip
+# on the steep flanks, slope 8.4: it pushes almost normal to the path there.)
+F = 4.0
+DOWN = [round(-0.184 * F, 6), round(-0.983 * F, 6), 0.0, 0.0, 0.0, 0.0]
+UP = [round(-0.184 * F, 6), round(0.983 * F, 6), 0.0, 0.0, 0.0, 0.0]
+TRAVERSE = {
+    "description": "traverse the path from one end to the other: 4 N on the handle along each "
+                   "quarter-wave chord in turn",
+    "duration": 8.3,
+    "tolerance": 1e-6,
+    "force": {"profile": "piecewise", "points": [
+        {"time": t, "wrench": w} for t, w in
+        ((0.0, DOWN), (2.2, DOWN), (2.3, UP), (6.4, UP), (6.5, DOWN), (8.3, DOWN))]},
+}
+# Figures 6 and 7: a force growing from 0 to 2 N normal to the path at the start point.
+slope = AMPLITUDE * 2 * math.pi / WAVELENGTH * math.cos(2 * math.pi * START / WAVELENGTH)
+# Unit normal in the base xy plane, perpendicular to the tangent (1, slope), towards +x.
+normal_base = [abs(slope) / math.hypot(1, slope), -math.copysign(1.0, slope) / math.hypot(1, slope), 0.0]
+normal_handle = [normal_base[0], -normal_base[1], 0.0]  # handle axes: y and z flipped
+RAMP = {
+    "description": "a gradually increasing force normal to the path: 0 to 2 N in 2 s",
+    "duration": 2.0,
+    "tolerance": 1e-6,
+    "force": {"profile": "ramp", "from": [0.0] * 6,
+              "to": [round(2.0 * v, 9) for v in normal_handle] + [0.0, 0.0, 0.0],
+              "start": 0.0, "end": 2.0},
+}
+
+
+def write(name, doc):
+    path = CONFIGS / name
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(doc, indent=2) + "\n")
+
+
+def main():
+    for form in ("linear", "nonlinear"):
+        for kind, w_s in (("soft", W_SOFT), ("hard", W_HARD)):
+            write(f"port_and_path_{kind}_{form}.json",
+                  port_and_path(form, w_s, TRAVERSE, f"port and path, {kind}, {form}",
+                                f"Section IV: tip on the sinusoid, shaft through the port, "
+                                f"{kind} (w_s = {w_s:g}), {form} form; " + TRAVERSE["description"]))
+            write(f"port_and_path_normal_force_{kind}_{form}.json",
+                  port_and_path(form, w_s, RAMP, f"port and path, normal force, {kind}, {form}",
+                                f"Figures 6 and 7: {kind} (w_s = {w_s:g}), {form} form; " +
+                                RAMP["description"]))
+
+
+if __name__ == "__main__":
+    main()

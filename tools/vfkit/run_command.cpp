@@ -1,0 +1,106 @@
+// vfkit run: the closed loop of a fixture assembly driven by its scenario's simulated user,
+// writing trace.csv and summary.json (docs/experiments.md).
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include <vfkit/runner.h>
+
+#include "cli.h"
+
+namespace vfkit::cli {
+namespace {
+
+int run(const Args& args) {
+  if (args.positional.size() != 1) usage_error("run", "expected exactly one FILE");
+  const std::filesystem::path file = args.positional[0];
+  double duration = 0.0;
+  if (auto text = args.value("duration")) {
+    duration = parse_numbers("duration", *text, 1)[0];
+    if (!(duration > 0.0)) {
+      throw InputError("--duration", "expected a positive number of seconds, got " + *text);
+    }
+  }
+  const std::filesystem::path out = args.value("out")
+                                        ? std::filesystem::path(*args.value("out"))
+                                        : std::filesystem::path(file.stem().string() + "_run");
+  const bool quiet = args.has("quiet");
+
+  PluginRegistry registry;
+  Runner runner(load_assembly(file), registry, duration);
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) throw InputError("--out", "cannot create '" + out.string() + "': " + ec.message());
+
+  if (!quiet) {
+    std::fprintf(stderr, "vfkit run: %s, %d cycles (%.3f s at %.4g s), profile %s\n",
+                 file.string().c_str(), runner.cycles(), runner.scenario().duration,
+                 runner.controller().assembly().period, runner.scenario().profile.c_str());
+  }
+  const Trace& trace = runner.run(
+      quiet ? std::function<void(const RunProgress&)>{}
+            : [](const RunProgress& p) {
+                std::fprintf(stderr,
+                             "  %7d / %d cycles, t = %.3f s, worst solve %.1f us, failures %d\n",
+                             p.cycle, p.cycles, p.time, p.worst_solve_us, p.failures);
+              },
+      1.0);
+
+  const std::filesystem::path trace_file = out / "trace.csv";
+  const std::filesystem::path summary_file = out / "summary.json";
+  {
+    std::ofstream csv(trace_file);
+    if (!csv) throw InputError("--out", "cannot write '" + trace_file.string() + "'");
+    trace.write_csv(csv);
+  }
+  const RunSummary summary = runner.summary();
+  Json j = summary.to_json();
+  j["assembly"] = file.string();
+  j["scenario"] = {{"description", runner.scenario().description},
+                   {"profile", runner.scenario().profile},
+                   {"duration_s", runner.scenario().duration},
+                   {"tolerance", runner.scenario().tolerance}};
+  j["period_s"] = runner.controller().assembly().period;
+  j["solver"] = runner.controller().assembly().solver.plugin;
+  j["files"] = {{"trace", trace_file.string()}, {"summary", summary_file.string()}};
+  {
+    std::ofstream js(summary_file);
+    if (!js) throw InputError("--out", "cannot write '" + summary_file.string() + "'");
+    js << j.dump(2) << '\n';
+  }
+  if (!quiet) {
+    std::fprintf(stderr,
+                 "vfkit run: %d cycles, %d failures, %d hard violations, solve median %.1f us, "
+                 "p99 %.1f us, max %.1f us; wrote %s\n",
+                 summary.cycles, summary.failures, summary.hard_violations,
+                 summary.solve_time_median_us, summary.solve_time_p99_us, summary.solve_time_max_us,
+                 out.string().c_str());
+  }
+  return summary.failures == 0 && summary.hard_violations == 0 ? kExitOk : kExitFailure;
+}
+
+const bool registered = register_command({
+    "run",
+    "close the loop on a simulated user (the assembly's scenario); write trace and summary",
+    "usage: vfkit run FILE [--out DIR] [--duration S] [--quiet]\n\n"
+    "Simulates fixture assembly FILE in closed loop: each cycle the controller computes dq\n"
+    "from q and the scenario's user wrench (in the input frame), and q <- q + dq exactly (a\n"
+    "kinematic robot, no dynamics). The true error of every constrained fixture is measured\n"
+    "on the robot's forward kinematics after each step.\n\n"
+    "Writes DIR/trace.csv (one row per cycle; columns in docs/experiments.md) and\n"
+    "DIR/summary.json (cycles, failures, hard_violations, solve_time_us median/p99/max,\n"
+    "per fixture max_error and regions, files). DIR defaults to <FILE stem>_run.\n"
+    "--duration overrides the scenario's duration (s). Progress goes to stderr unless\n"
+    "--quiet. Figures: python3 tools/plot_run.py DIR.\n"
+    "Exit status: 0 if every cycle succeeded and no hard boundary was crossed, 1 otherwise,\n"
+    "2 for bad input (the scenario is checked before the loop starts).\n\n"
+    "example: vfkit run configs/port_and_path.json --out build/demo\n",
+    {"out", "duration"},
+    {"quiet"},
+    &run,
+});
+
+}  // namespace
+}  // namespace vfkit::cli
