@@ -97,3 +97,44 @@ TEST(Cli, PluginsJsonListsDescriptors) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(CliBench, ReplaysTheSameCyclesThroughEverySolverAndForm) {
+  const std::string out = (fs::temp_directory_path() / "vfkit_bench_test.json").string();
+  const CliRun r = vfkit(std::string("bench ") + VFKIT_SOURCE_DIR +
+                         "/configs/port_and_path_soft_linear.json --solvers qp,lsi,sqp "
+                         "--hyperplanes 4,16 --cycles 25 --json " +
+                         out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream in(out);
+  const auto rows = nlohmann::json::parse(in)["rows"];
+  fs::remove(out);
+  // qp, lsi, sqp for N = 4 and 16; sqp alone for the nonlinear form.
+  ASSERT_EQ(rows.size(), 7u);
+  for (const auto& row : rows) {
+    for (const char* key :
+         {"solver", "problem", "form", "hyperplanes", "median_us", "p99_us", "max_us",
+          "iterations_mean", "failures", "objective_gap", "max_violation"}) {
+      EXPECT_TRUE(row.contains(key)) << key;
+    }
+    EXPECT_EQ(row["cycles"], 25);
+    EXPECT_LE(row["median_us"].get<double>(), row["p99_us"].get<double>());
+    EXPECT_LE(row["p99_us"].get<double>(), row["max_us"].get<double>());
+    if (row["solver"] == "qp") {
+      EXPECT_EQ(row["failures"], 0);
+      EXPECT_LE(row["max_violation"].get<double>(), 1e-9);
+    }
+  }
+  EXPECT_EQ(rows.back()["form"], "nonlinear");
+  EXPECT_NE(r.out.find("median_us"), std::string::npos);
+}
+
+TEST(CliBench, UnknownSolversAreBadInput) {
+  const CliRun r = vfkit(std::string("bench ") + VFKIT_SOURCE_DIR +
+                         "/configs/port_and_path_soft_linear.json --solvers qp,cplex");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--solvers: unknown solver plugin 'cplex'"), std::string::npos) << r.err;
+}
+
+}  // namespace

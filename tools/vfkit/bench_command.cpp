@@ -1,0 +1,323 @@
+// vfkit bench: Table III for vfkit. Records a fixture's scenario once (q and the user's
+// wrench per cycle), then replays exactly those cycles through every solver and form, so
+// every solver sees the same problems.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+
+#include <vfkit/controller.h>
+#include <vfkit/qp_dump.h>
+#include <vfkit/runner.h>
+
+#include "cli.h"
+
+namespace vfkit::cli {
+namespace {
+
+struct Row {
+  std::string solver, problem, form;
+  int hyperplanes = 0;
+  std::vector<double> times_us;
+  std::vector<double> objectives;  // NaN where the cycle failed
+  double iterations_sum = 0;
+  int failures = 0;
+  double max_violation = 0;  // worst excess over the exact constraint (m or rad)
+  double objective_gap = 0;  // worst relative gap to the best solver on the same cycle
+};
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double index = p * static_cast<double>(v.size() - 1);
+  const std::size_t lo = static_cast<std::size_t>(std::floor(index));
+  const std::size_t hi = std::min(v.size() - 1, lo + 1);
+  return v[lo] + (v[hi] - v[lo]) * (index - static_cast<double>(lo));
+}
+
+std::vector<std::string> split(const std::string& text) {
+  std::vector<std::string> items;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    std::size_t end = text.find(',', start);
+    if (end == std::string::npos) end = text.size();
+    if (end > start) items.push_back(text.substr(start, end - start));
+    start = end + 1;
+  }
+  return items;
+}
+
+bool handles_nonlinear(const PluginRegistry& registry, const std::string& solver) {
+  PluginPtr<Solver> s = registry.create_solver(solver, Json::object(), {});
+  return s->supports_nonlinear();
+}
+
+// The recorded user: the states the scenario visits under the assembly's own solver and form.
+struct Recording {
+  std::vector<VectorX> q;
+  std::vector<Vector6> wrench;
+};
+
+Recording record(const Assembly& assembly, const PluginRegistry& registry, int max_cycles) {
+  const Scenario scenario = parse_scenario(assembly);
+  Controller controller(assembly, registry);
+  const int cycles = std::min<int>(
+      max_cycles, static_cast<int>(std::ceil(scenario.duration / assembly.period - 1e-9)));
+  Recording rec;
+  VectorX q = controller.initial_configuration();
+  VectorX dq(controller.dof());
+  for (int k = 0; k < cycles; ++k) {
+    const Vector6 w = scenario.force.at(k * assembly.period);
+    rec.q.push_back(q);
+    rec.wrench.push_back(w);
+    controller.step(q, w, dq);
+    q += dq;
+  }
+  return rec;
+}
+
+Assembly variant(Assembly assembly, const std::string& solver, const std::string& form, int n) {
+  assembly.solver.plugin = solver;
+  assembly.solver.params = Json::object();
+  for (FixtureSpec& f : assembly.fixtures) {
+    if (f.constraint.form.empty()) continue;
+    f.constraint.form = form;
+    if (form == "linear") f.constraint.hyperplanes = n;
+  }
+  return assembly;
+}
+
+void replay(const Assembly& assembly, const PluginRegistry& registry, const Recording& rec,
+            Row& row) {
+  Controller controller(assembly, registry);
+  VectorX dq(controller.dof());
+  for (std::size_t k = 0; k < rec.q.size(); ++k) {
+    const CycleResult r = controller.step(rec.q[k], rec.wrench[k], dq);
+    row.times_us.push_back(r.solve.solve_time_us);
+    row.iterations_sum += r.solve.iterations;
+    if (r.status != CycleStatus::ok) {
+      ++row.failures;
+      row.objectives.push_back(std::nan(""));
+      continue;
+    }
+    row.objectives.push_back(r.objective);
+    // The exact constraint on the linearised state, whatever form was solved: how far the
+    // commanded motion leaves the fixture's forbidden boundary.
+    for (const FixtureReport& report : controller.fixture_reports()) {
+      row.max_violation = std::max(row.max_violation, report.constraint);
+    }
+  }
+}
+
+void fill_gaps(std::vector<Row>& rows, std::size_t first) {
+  // Rows [first, end) solved the same cycles of the same problem and form.
+  const std::size_t cycles = rows[first].objectives.size();
+  for (std::size_t k = 0; k < cycles; ++k) {
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t r = first; r < rows.size(); ++r) {
+      if (!std::isnan(rows[r].objectives[k])) best = std::min(best, rows[r].objectives[k]);
+    }
+    if (!std::isfinite(best)) continue;
+    for (std::size_t r = first; r < rows.size(); ++r) {
+      const double v = rows[r].objectives[k];
+      if (std::isnan(v)) continue;
+      rows[r].objective_gap =
+          std::max(rows[r].objective_gap, (v - best) / std::max(std::abs(best), 1e-30));
+    }
+  }
+}
+
+Json row_json(const Row& r) {
+  const double n = static_cast<double>(std::max<std::size_t>(1, r.times_us.size()));
+  return {{"solver", r.solver},
+          {"problem", r.problem},
+          {"form", r.form},
+          {"hyperplanes", r.hyperplanes},
+          {"cycles", r.times_us.size()},
+          {"median_us", percentile(r.times_us, 0.5)},
+          {"p99_us", percentile(r.times_us, 0.99)},
+          {"max_us", percentile(r.times_us, 1.0)},
+          {"iterations_mean", r.iterations_sum / n},
+          {"failures", r.failures},
+          {"objective_gap", r.objective_gap},
+          {"max_violation", r.max_violation}};
+}
+
+void print_table(const std::vector<Row>& rows) {
+  std::printf("%-8s %-10s %-4s %8s %10s %10s %10s %8s %6s %10s %10s  %s\n", "solver", "form", "N",
+              "cycles", "median_us", "p99_us", "max_us", "iter", "fail", "obj_gap", "viol_m",
+              "problem");
+  for (const Row& r : rows) {
+    const Json j = row_json(r);
+    std::printf("%-8s %-10s %-4s %8zu %10.2f %10.2f %10.2f %8.2f %6d %10.2e %10.2e  %s\n",
+                r.solver.c_str(), r.form.c_str(),
+                r.form == "linear" ? std::to_string(r.hyperplanes).c_str() : "-", r.times_us.size(),
+                j["median_us"].get<double>(), j["p99_us"].get<double>(), j["max_us"].get<double>(),
+                j["iterations_mean"].get<double>(), r.failures, r.objective_gap, r.max_violation,
+                r.problem.c_str());
+  }
+}
+
+std::vector<Row> bench_fixtures(const Args& args, const PluginRegistry& registry,
+                                const std::vector<std::string>& solvers) {
+  std::vector<int> hyperplanes = {4, 8, 16, 32};
+  if (auto text = args.value("hyperplanes")) {
+    hyperplanes.clear();
+    for (double v : parse_numbers("hyperplanes", *text)) {
+      if (v < 3 || v > 256 || v != std::floor(v)) {
+        throw InputError("--hyperplanes", "expected integers in [3, 256]");
+      }
+      hyperplanes.push_back(static_cast<int>(v));
+    }
+  }
+  int max_cycles = 1000;
+  if (auto text = args.value("cycles")) {
+    const double v = parse_numbers("cycles", *text, 1)[0];
+    if (v < 1 || v != std::floor(v)) throw InputError("--cycles", "expected a positive integer");
+    max_cycles = static_cast<int>(v);
+  }
+  std::map<std::string, bool> nonlinear;
+  for (const std::string& s : solvers) nonlinear[s] = handles_nonlinear(registry, s);
+
+  std::vector<Row> rows;
+  for (const std::string& file : args.positional) {
+    const Assembly assembly = load_assembly(file);
+    std::cerr << "vfkit bench: recording " << file << "\n";
+    const Recording rec = record(assembly, registry, max_cycles);
+    std::vector<std::pair<std::string, int>> forms;
+    for (int n : hyperplanes) forms.emplace_back("linear", n);
+    forms.emplace_back("nonlinear", 0);
+    for (const auto& [form, n] : forms) {
+      const std::size_t first = rows.size();
+      for (const std::string& solver : solvers) {
+        if (form == "nonlinear" && !nonlinear[solver]) continue;
+        Row row{solver, file, form, n, {}, {}, 0, 0, 0, 0};
+        std::cerr << "vfkit bench: " << solver << " " << form
+                  << (n ? " N=" + std::to_string(n) : "") << "\n";
+        replay(variant(assembly, solver, form, n), registry, rec, row);
+        rows.push_back(std::move(row));
+      }
+      if (rows.size() > first) fill_gaps(rows, first);
+    }
+  }
+  return rows;
+}
+
+std::vector<Row> bench_dumps(const Args& args, const PluginRegistry& registry,
+                             const std::vector<std::string>& solvers) {
+  std::vector<Problem> problems;
+  for (const std::string& file : args.positional) problems.push_back(load_problem(file));
+  std::vector<Row> rows;
+  for (const std::string& solver_name : solvers) {
+    Row row{solver_name, args.positional.size() == 1 ? args.positional[0] : "dumps",
+            "dump",      0,
+            {},          {},
+            0,           0,
+            0,           0};
+    for (const Problem& p : problems) {
+      PluginPtr<Solver> solver = registry.create_solver(solver_name, Json::object(), {});
+      solver->configure(p.shape);
+      // Cold solves, repeated to see past timer resolution: the median of 11.
+      std::vector<double> times;
+      SolveInfo info;
+      VectorX x(p.shape.n());
+      for (int r = 0; r < 11; ++r) {
+        x.setZero();
+        solver->reset();
+        info = solver->solve(p, x);
+        times.push_back(info.solve_time_us);
+      }
+      row.times_us.push_back(percentile(times, 0.5));
+      row.iterations_sum += info.iterations;
+      if (info.status != SolverStatus::optimal) {
+        ++row.failures;
+        row.objectives.push_back(std::nan(""));
+      } else {
+        row.objectives.push_back(info.objective);
+        row.max_violation = std::max(row.max_violation, p.linear_violation(x));
+      }
+    }
+    rows.push_back(std::move(row));
+  }
+  fill_gaps(rows, 0);
+  return rows;
+}
+
+int run(const Args& args) {
+  if (args.positional.empty()) usage_error("bench", "expected at least one FILE");
+  PluginRegistry registry;
+  const bool dumps = args.has("qp");
+  std::vector<std::string> solvers;
+  if (auto text = args.value("solvers")) {
+    solvers = split(*text);
+  } else {
+    for (const PluginInfo& info : registry.plugins()) {
+      if (info.kind == PluginKind::solver) solvers.push_back(info.name);
+    }
+  }
+  if (solvers.empty()) throw InputError("--solvers", "no solver plugins to benchmark");
+  for (const std::string& s : solvers) {
+    try {
+      registry.find(PluginKind::solver, s);
+    } catch (const InputError& e) {
+      throw e.within("--solvers");
+    }
+  }
+  std::vector<Row> rows =
+      dumps ? bench_dumps(args, registry, solvers) : bench_fixtures(args, registry, solvers);
+  print_table(rows);
+  Json list = Json::array();
+  for (const Row& r : rows) list.push_back(row_json(r));
+  if (auto out = args.value("json")) {
+    std::ofstream file(*out);
+    if (!file) throw InputError("--json", "cannot write '" + *out + "'");
+    file << Json{{"rows", list}}.dump(2) << '\n';
+  }
+  if (auto plot = args.value("plot")) {
+    const std::string data = *plot + ".json";
+    std::ofstream(data) << Json{{"rows", list}}.dump() << '\n';
+    // Beside the program: <prefix>/bin/vfkit -> <prefix>/share/vfkit/plot_bench.py (the
+    // build tree has the same layout).
+    const std::filesystem::path script =
+        std::filesystem::read_symlink("/proc/self/exe").parent_path().parent_path() / "share" /
+        "vfkit" / "plot_bench.py";
+    // Debian's matplotlib is installed for the system interpreter, whatever else is on PATH.
+    const char* python =
+        std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+    const std::string command =
+        std::string(python) + " \"" + script.string() + "\" \"" + data + "\" \"" + *plot + "\"";
+    if (std::system(command.c_str()) != 0) {
+      throw InputError("--plot", "the plotting script failed (needs python3-matplotlib)");
+    }
+  }
+  return kExitOk;
+}
+
+const bool registered = register_command({
+    "bench",
+    "benchmark solvers and forms on the same recorded cycles (Table III)",
+    "usage: vfkit bench FIXTURE.json... [--solvers LIST] [--hyperplanes LIST] [--cycles N]\n"
+    "                   [--json OUT] [--plot OUT.png]\n"
+    "       vfkit bench --qp DUMP.json... [--solvers LIST] [--json OUT]\n\n"
+    "Runs each fixture's scenario once with its own solver and records q and the user's\n"
+    "wrench per cycle (at most --cycles, default 1000), then replays exactly those cycles\n"
+    "through every solver (default: all solver plugins) in the linear form with each N of\n"
+    "--hyperplanes (default 4,8,16,32) and in the nonlinear form (solvers that support it).\n"
+    "Prints one row per solver, form and N: solve time median / p99 / max (us), mean\n"
+    "iterations, failures, the worst relative objective gap to the best solver on the same\n"
+    "cycles, and the worst violation (m or rad) of the exact (nonlinear) constraint on the\n"
+    "linearised state. --qp replays QP dumps (`vfkit step --dump-qp`) instead, cold, each\n"
+    "solve repeated 11 times (median).\n\n"
+    "example: vfkit bench configs/port_and_path_soft_linear.json --solvers qp,lsi,sqp\n"
+    "         --hyperplanes 4,8,16,32 --cycles 500 --json table3.json\n",
+    {"solvers", "hyperplanes", "cycles", "json", "plot"},
+    {"qp"},
+    &run,
+});
+
+}  // namespace
+}  // namespace vfkit::cli
