@@ -29,3 +29,6 @@ vfkit_core_test(plugin_registry_test LINK ${CMAKE_DL_LIBS}
   DEPENDS lifetime_probe duplicate_a duplicate_b test_wrong_abi test_no_descriptor
           test_malformed_descriptor test_not_a_plugin test_unresolved_symbol)
 vfkit_core_test(cli_test LINK nlohmann_json::nlohmann_json DEPENDS vfkit)
+vfkit_core_test(primitives_integration_test
+  DEPENDS planar_nlink qp stay_on_point maintain_direction move_along_line rotate_around_line
+          stay_above_plane follow_curve port follow_input)
