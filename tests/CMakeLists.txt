@@ -32,5 +32,5 @@ vfkit_core_test(cli_test LINK nlohmann_json::nlohmann_json DEPENDS vfkit)
 vfkit_core_test(controller_test LINK vfkit_test_support
   DEPENDS planar_nlink stay_on_point follow_input qp)
 vfkit_core_test(primitives_integration_test
-  DEPENDS planar_nlink qp stay_on_point maintain_direction move_along_line rotate_around_line
+  DEPENDS planar_nlink qp ipopt stay_on_point maintain_direction move_along_line rotate_around_line
           stay_above_plane follow_curve port follow_input)

@@ -3,8 +3,10 @@
 // Each cycle: status ok, every linear row of problem (4) holds at the solver's solution, the
 // slacks stay within their bounds; over the run, hard fixtures stop the tip at their region
 // (circumscribing polytope included) while soft ones let it into the safety region, with a
-// slack cost that grows with the push. The nonlinear form is not exercised here: it needs a
-// nonlinear solver plugin.
+// slack cost that grows with the push. The nonlinear form runs with the `ipopt` solver: there
+// the regions hold to the solver's tolerance (no polytope), so the tip stops closer than with
+// the linear form, as in the paper's Fig. 5. (With `sqp` these runs end in numerical_error
+// at the time of writing: reported to the solver's owner, not worked around here.)
 
 #include <cmath>
 #include <numbers>
@@ -50,7 +52,7 @@ Json as_json(const Vector3& v) { return Json::array({v.x(), v.y(), v.z()}); }
 
 // An assembly: the user's input on the tip (follow_input, translation and rotation), plus
 // the fixture under test.
-Assembly assembly_with(const Json& fixture) {
+Assembly assembly_with(const Json& fixture, const char* solver = "qp") {
   Json doc = {
       {"robot", {{"plugin", "planar_nlink"}, {"params", {{"links", kLinks}}}, {"q0", kQ0}}},
       {"frames",
@@ -65,7 +67,7 @@ Assembly assembly_with(const Json& fixture) {
          {"target", as_json(tip_at(q0()) - 0.02 * Vector3(std::cos(1.4), std::sin(1.4), 0))}}}},
       {"fixtures",
        {{{"name", "handle"}, {"primitive", "follow_input"}, {"frame", "tip"}}, fixture}},
-      {"solver", {{"plugin", "qp"}}},
+      {"solver", {{"plugin", solver}}},
       {"input", {{"frame", ""}, {"force_gain", 0.01}, {"torque_gain", 0.1}}},
       {"period", 1e-3}};
   return parse_assembly(doc, "", "integration");
@@ -92,6 +94,12 @@ Trajectory run(const Assembly& a, const Vector6& wrench, int cycles) {
       const VectorX Ax = p.A * x;
       EXPECT_LE((Ax - p.ubA).maxCoeff(), 1e-9) << "cycle " << k << ": a linear row is violated";
       EXPECT_GE((Ax - p.lbA).minCoeff(), -1e-9) << "cycle " << k;
+    }
+    if (p.shape.m_nonlinear > 0) {
+      VectorX c(p.shape.m_nonlinear);
+      MatrixX dc(p.shape.m_nonlinear, p.shape.n());
+      EXPECT_TRUE(p.nonlinear->evaluate(x, c, dc));
+      EXPECT_LE(c.maxCoeff(), 1e-12) << "cycle " << k << ": a nonlinear constraint is violated";
     }
     EXPECT_LE((x - p.ub).maxCoeff(), 1e-12) << "cycle " << k << ": an upper bound is violated";
     EXPECT_GE((x - p.lb).minCoeff(), -1e-12) << "cycle " << k << ": a lower bound is violated";
@@ -268,6 +276,82 @@ TEST(PrimitivesIntegration, SoftPortKeepsTheShaftNearThePort) {
     EXPECT_LE(rep.slack, rl - rp + 1e-12);
     EXPECT_LE(rep.error_after, rl / std::cos(kPi / 8) * 1.001 + 1e-9);
   }
+}
+
+Json point_fixture(const Vector3& x0, const char* form, double rp, double rl, double w_s) {
+  Json constraint = {{"form", form}, {"hyperplanes", 16}, {"preferred", rp}};
+  if (rl > rp) {
+    constraint["limit"] = rl;
+    constraint["slack_weight"] = w_s;
+  }
+  return {{"name", "point"},
+          {"primitive", "stay_on_point"},
+          {"frame", "tip"},
+          {"params", {{"point", as_json(x0)}}},
+          {"constraint", constraint}};
+}
+
+TEST(PrimitivesIntegration, NonlinearHardPointHoldsTheBallAndStopsInsideTheLinearPolyhedron) {
+  const Vector3 x0 = tip_at(q0());
+  const double r = 0.001;
+  const Trajectory nonlinear = run(
+      assembly_with(point_fixture(x0, "nonlinear", r, r, 0.0), "ipopt"), force({20, 10, 0}), 60);
+  const Trajectory linear =
+      run(assembly_with(point_fixture(x0, "linear", r, r, 0.0), "qp"), force({20, 10, 0}), 60);
+  for (const FixtureReport& rep : nonlinear.reports) EXPECT_LE(rep.error_after, r * (1.0 + 1e-6));
+  const double d_nonlinear = (tip_at(nonlinear.q) - x0).norm();
+  const double d_linear = (tip_at(linear.q) - x0).norm();
+  EXPECT_GT(d_nonlinear, 0.99 * r);
+  EXPECT_LE(d_nonlinear, r + 1e-7);  // the ball itself, up to the arm's O(dq^2) linearisation
+  EXPECT_GT(d_linear, d_nonlinear + 0.05 * r);  // the circumscribing polyhedron lets it further
+}
+
+TEST(PrimitivesIntegration, NonlinearSoftPointSlackStaysWithinItsBound) {
+  const Vector3 x0 = tip_at(q0());
+  const double rp = 0.001, rl = 0.002;
+  const Trajectory soft = run(assembly_with(point_fixture(x0, "nonlinear", rp, rl, 1e-3), "ipopt"),
+                              force({20, 0, 0}), 80);
+  // The nonlinear ball's slack is in units of 0.5 r^2.
+  const double bound = 0.5 * (rl * rl - rp * rp);
+  double max_slack = 0.0;
+  for (const FixtureReport& rep : soft.reports) {
+    max_slack = std::max(max_slack, rep.slack);
+    EXPECT_LE(rep.error_after, rl * (1.0 + 1e-6));
+  }
+  EXPECT_LE(max_slack, bound * (1.0 + 1e-9));
+  EXPECT_GT(max_slack, 0.9 * bound);
+  EXPECT_GT((tip_at(soft.q) - x0).norm(), 0.99 * rl);
+  EXPECT_LE((tip_at(soft.q) - x0).norm(), rl + 1e-7);
+}
+
+TEST(PrimitivesIntegration, NonlinearPortAndLineHold) {
+  const Vector3 x0 = tip_at(q0());
+  const Vector3 l(std::cos(0.5), std::sin(0.5), 0.0), across(-std::sin(0.5), std::cos(0.5), 0.0);
+  const double r = 0.0005;
+  const Trajectory line =
+      run(assembly_with({{"name", "line"},
+                         {"primitive", "move_along_line"},
+                         {"frame", "tip"},
+                         {"params", {{"point", as_json(x0)}, {"direction", as_json(l)}}},
+                         {"constraint", {{"form", "nonlinear"}, {"preferred", r}}}},
+                        "ipopt"),
+          force(10 * l + 10 * across), 60);
+  const Vector3 moved = tip_at(line.q) - x0;
+  EXPECT_GT(moved.dot(l), 0.002);
+  EXPECT_LE(std::abs(moved.dot(across)), r + 1e-7);
+  const Vector3 port = x0 - 0.02 * Vector3(std::cos(1.4), std::sin(1.4), 0);
+  const Trajectory shaft = run(assembly_with({{"name", "port"},
+                                              {"primitive", "port"},
+                                              {"frame", "shaft"},
+                                              {"params", {{"port", as_json(port)}}},
+                                              {"constraint",
+                                               {{"form", "nonlinear"},
+                                                {"preferred", 0.0005},
+                                                {"limit", 0.001},
+                                                {"slack_weight", 1e-3}}}},
+                                             "ipopt"),
+                               force({10, 10, 0}), 60);
+  for (const FixtureReport& rep : shaft.reports) EXPECT_LE(rep.error_after, 0.001 * (1.0 + 1e-6));
 }
 
 }  // namespace
