@@ -127,8 +127,7 @@ TEST_F(PortTest, RealTimeCallsDoNotAllocate) {
 }
 
 TEST_F(PortTest, BadParametersAreNamed) {
-  EXPECT_EQ(vt::creation_error(registry_, "port", Json::object()),
-            "port: required key is missing");
+  EXPECT_EQ(vt::creation_error(registry_, "port", Json::object()), "port: required key is missing");
   EXPECT_EQ(vt::creation_error(registry_, "port", {{"port", {0, 0, 0}}, {"return_gain", 3}}),
             "return_gain: expected a number in [0, 1], got 3");
 }

@@ -69,9 +69,10 @@ BENCHMARK_CAPTURE(run, stay_above_plane, "stay_above_plane",
                   Json{{"point", {0, 0, 0}}, {"normal", {0, 0, 1}}});
 BENCHMARK_CAPTURE(run, port, "port", Json{{"port", {0, 0, 0.03}}});
 BENCHMARK_CAPTURE(run, follow_input, "follow_input", Json::object());
-BENCHMARK_CAPTURE(run, follow_curve_sinusoid, "follow_curve",
-                  Json{{"sinusoid",
-                        {{"amplitude", 0.02}, {"wavelength", 0.015}, {"start", -0.02}, {"end", 0.02}}}});
+BENCHMARK_CAPTURE(
+    run, follow_curve_sinusoid, "follow_curve",
+    Json{{"sinusoid",
+          {{"amplitude", 0.02}, {"wavelength", 0.015}, {"start", -0.02}, {"end", 0.02}}}});
 BENCHMARK_CAPTURE(run, follow_curve_polyline_1000, "follow_curve", polyline(1000));
 
 BENCHMARK_MAIN();
