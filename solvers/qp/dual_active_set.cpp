@@ -220,7 +220,8 @@ bool DualActiveSet::factorise(const Problem& p) noexcept {
   const double pmin = Ld.diagonal().minCoeff();
   if (!(pmin * pmin > 1e2 * kEps * hmax)) return false;
   for (int i = 0; i < nd_; ++i) gd_[i] = p.g[dense_idx_[i]];
-  invert_lower(Ld, scratch_.topLeftCorner(nd_, nd_), R_.topLeftCorner(nd_, nd_));
+  implicit_ = nd_ > opt_.explicit_inverse_max;
+  if (!implicit_) invert_lower(Ld, scratch_.topLeftCorner(nd_, nd_), R_.topLeftCorner(nd_, nd_));
   return true;
 }
 
@@ -234,13 +235,23 @@ void DualActiveSet::clear_working_set() noexcept {
 void DualActiveSet::cold_start(const Problem& p) noexcept {
   clear_working_set();
   if (nd_ > 0) {
-    // J = L^-T (L^-1 was computed by factorise()).
     auto Jd = J_.topLeftCorner(nd_, nd_);
-    Jd = scratch_.topLeftCorner(nd_, nd_).transpose();
-    // Unconstrained minimiser: x = -H^-1 g = -J J' g.
-    d_.head(nd_).noalias() = Jd.triangularView<Eigen::Upper>().transpose() * gd_.head(nd_);
-    xd_.head(nd_).noalias() = Jd.triangularView<Eigen::Upper>() * d_.head(nd_);
-    xd_.head(nd_) = -xd_.head(nd_);
+    const auto L = L_.topLeftCorner(nd_, nd_).triangularView<Eigen::Lower>();
+    if (implicit_) {
+      // J = T Q with T = L^-T applied by triangular solves; J_ holds Q = I.
+      Jd.setIdentity();
+      d_.head(nd_) = gd_.head(nd_);
+      L.solveInPlace(d_.head(nd_));
+      xd_.head(nd_) = -d_.head(nd_);
+      L.transpose().solveInPlace(xd_.head(nd_));
+    } else {
+      // J = L^-T (L^-1 was computed by factorise()).
+      Jd = scratch_.topLeftCorner(nd_, nd_).transpose();
+      // Unconstrained minimiser: x = -H^-1 g = -J J' g.
+      d_.head(nd_).noalias() = Jd.triangularView<Eigen::Upper>().transpose() * gd_.head(nd_);
+      xd_.head(nd_).noalias() = Jd.triangularView<Eigen::Upper>() * d_.head(nd_);
+      xd_.head(nd_) = -xd_.head(nd_);
+    }
   }
   for (int w = 0; w < nd_; ++w) wvar_[w] = dense_idx_[w];
   for (int s = 0; s < n_sep_; ++s) {
@@ -280,13 +291,37 @@ void DualActiveSet::activate(int j) noexcept {
   wvar_[w] = j;
   J_.row(w).head(neff_).setZero();
   J_.col(w).head(neff_).setZero();
-  J_(w, w) = 1.0 / std::sqrt(sep_h_[j]);
+  J_(w, w) = implicit_ ? 1.0 : 1.0 / std::sqrt(sep_h_[j]);
 }
 
 void DualActiveSet::compute_directions(int id) noexcept {
   const int m2 = 2 * m_;
   const bool upper = (id & 1) != 0;
-  if (id < m2) {
+  if (implicit_) {
+    // d = Q' T' n with T' n = [L^-1 n_D; n_s / sqrt(h_s)].
+    if (id < m2) {
+      const int k = id >> 1;
+      for (int j = row_sep_first_[k]; j >= 0; j = sep_next_[j]) activate(j);
+      ak_.head(neff_).setZero();
+      for (int i = 0; i < nd_; ++i) ak_[i] = Ad_(k, i);
+      for (int j = row_sep_first_[k]; j >= 0; j = sep_next_[j])
+        ak_[wmap_[j]] = sep_coef_[j] / std::sqrt(sep_h_[j]);
+    } else {
+      const int j = (id - m2) >> 1;
+      if (dense_pos_[j] >= 0) {
+        ak_.head(neff_).setZero();
+        ak_[dense_pos_[j]] = 1.0;
+      } else {
+        activate(j);
+        ak_.head(neff_).setZero();
+        ak_[wmap_[j]] = 1.0 / std::sqrt(sep_h_[j]);
+      }
+    }
+    if (nd_ > 0)
+      L_.topLeftCorner(nd_, nd_).triangularView<Eigen::Lower>().solveInPlace(ak_.head(nd_));
+    if (upper) ak_.head(neff_) = -ak_.head(neff_);
+    d_.head(neff_).noalias() = J_.topLeftCorner(neff_, neff_).transpose() * ak_.head(neff_);
+  } else if (id < m2) {
     const int k = id >> 1;
     for (int j = row_sep_first_[k]; j >= 0; j = sep_next_[j]) activate(j);
     auto d = d_.head(neff_);
@@ -322,6 +357,13 @@ void DualActiveSet::compute_directions(int id) noexcept {
     auto z = z_.head(neff_);
     z = J_.col(q_).head(neff_) * d_[q_];
     for (int c = q_ + 1; c < neff_; ++c) z += J_.col(c).head(neff_) * d_[c];
+    if (implicit_) {  // z = T (Q2 d2)
+      if (nd_ > 0) {
+        L_.topLeftCorner(nd_, nd_).triangularView<Eigen::Lower>().transpose().solveInPlace(
+            z_.head(nd_));
+      }
+      for (int w = nd_; w < neff_; ++w) z_[w] /= std::sqrt(sep_h_[wvar_[w]]);
+    }
   } else {
     z_.head(neff_).setZero();
   }

@@ -30,6 +30,9 @@ struct DualActiveSetOptions {
   double tolerance = 1e-12;       ///< relative feasibility tolerance of a normalised constraint
   bool warm_start = true;         ///< start from the previous optimal active set
   bool exploit_structure = true;  ///< eliminate separable (slack) variables from the factorisation
+  /// Largest dense block whose J = L^-T is formed explicitly; above it J = L^-T Q is kept as Q
+  /// and L^-T applied by triangular solves, saving the n^3/3 flops of the inverse.
+  int explicit_inverse_max = 48;
 };
 
 class DualActiveSet {
@@ -126,6 +129,7 @@ class DualActiveSet {
   std::vector<char> is_active_;  // 2m + 2n
   double ztn_ = 0.0;
   bool dependent_ = false;
+  bool implicit_ = false;  // J_ holds Q and L^-T is applied on the fly
 
   // Warm start.
   std::vector<int> warm_ids_;

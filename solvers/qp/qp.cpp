@@ -15,6 +15,7 @@ struct QpParams {
   double tolerance = 1e-12;
   bool warm_start = true;
   bool exploit_structure = true;
+  int explicit_inverse_max = 48;
 
   static void describe(ParamSchema<QpParams>& s) {
     s.add("max_iterations", &QpParams::max_iterations,
@@ -35,6 +36,13 @@ struct QpParams {
     s.add("exploit_structure", &QpParams::exploit_structure,
           {.description = "keep separable variables (slacks: one row, diagonal H) out of the "
                           "factorisation; false treats every variable as dense"});
+    s.add("explicit_inverse_max", &QpParams::explicit_inverse_max,
+          {.unit = "1",
+           .description = "largest dense block (variables) for which J = L^-T is formed "
+                          "explicitly; larger blocks keep J = L^-T Q as Q and apply L^-T by "
+                          "triangular solves, saving the n^3/3 flops of the inverse",
+           .min = 0,
+           .max = 1e6});
   }
 };
 
@@ -44,7 +52,8 @@ class QpSolver final : public Solver {
       : qp_({.max_iterations = params.max_iterations,
              .tolerance = params.tolerance,
              .warm_start = params.warm_start,
-             .exploit_structure = params.exploit_structure}) {}
+             .exploit_structure = params.exploit_structure,
+             .explicit_inverse_max = params.explicit_inverse_max}) {}
 
   bool supports_nonlinear() const noexcept override { return false; }
   void reset() noexcept override { qp_.reset(); }

@@ -21,6 +21,8 @@ using conformance::make_soft_two_frame;
 VFKIT_QP_CONFORMANCE(QpConformance, "qp", Json::object(), {});
 VFKIT_QP_CONFORMANCE(QpDenseColdConformance, "qp",
                      (Json{{"exploit_structure", false}, {"warm_start", false}}), {});
+// J = L^-T kept implicit (as Q, with triangular solves) for every size, warm and cold.
+VFKIT_QP_CONFORMANCE(QpImplicitConformance, "qp", (Json{{"explicit_inverse_max", 0}}), {});
 
 PluginPtr<Solver> make_qp(const PluginRegistry& registry, const Json& params = Json::object()) {
   return registry.create_solver("qp", params, {});
@@ -59,8 +61,10 @@ TEST(Qp, SolveAllocatesNothing) {
   for (const Problem& p :
        {make_hard_one_frame(16, 4u), make_soft_two_frame(16, 5u), make_soft_two_frame(32, 6u),
         make_chain(100, 32, 7u), conformance::without_slack_links(make_soft_two_frame(16, 8u))}) {
-    for (bool warm : {true, false}) {
-      auto solver = make_qp(registry, Json{{"warm_start", warm}});
+    for (const Json& params : {Json{{"warm_start", true}}, Json{{"warm_start", false}},
+                               Json{{"explicit_inverse_max", 0}}}) {
+      const bool warm = params.value("warm_start", true);
+      auto solver = make_qp(registry, params);
       solver->configure(p.shape);
       VectorX x = VectorX::Zero(p.shape.n());
       ASSERT_EQ(solver->solve(p, x).status, SolverStatus::optimal);
@@ -70,7 +74,8 @@ TEST(Qp, SolveAllocatesNothing) {
       }
       testing::AllocationScope scope;
       const SolveInfo info = solver->solve(p, x);
-      EXPECT_EQ(scope.allocations(), 0u) << "n = " << p.shape.n() << ", warm = " << warm;
+      EXPECT_EQ(scope.allocations(), 0u) << "n = " << p.shape.n() << ", " << params.dump();
+      (void)warm;
       EXPECT_EQ(info.status, SolverStatus::optimal);
     }
   }
