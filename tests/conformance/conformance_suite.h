@@ -29,9 +29,9 @@ namespace vfkit::conformance {
 
 /// Acceptance thresholds; objective and feasibility default to issue 5's targets.
 struct Tolerances {
-  double objective = 1e-9;     ///< |f - f_ref| / (|f_ref| + |0.5 x'Hx| + |g'x|), and the KKT gap
-  double feasibility = 1e-9;   ///< relative_violation
-  double x = 1e-6;             ///< ||x - x_ref||_inf / ||x_ref||_inf (x* is unique: H > 0)
+  double objective = 1e-9;    ///< |f - f_ref| / (|f_ref| + |0.5 x'Hx| + |g'x|), and the KKT gap
+  double feasibility = 1e-9;  ///< relative_violation
+  double x = 1e-6;            ///< ||x - x_ref||_inf / ||x_ref||_inf (x* is unique: H > 0)
   /// KKT certificate's relative stationarity residual. The objective target is certified by
   /// the duality gap (checked against `objective`); stationarity is a consistency check of
   /// the active set, and an interior-point answer 1e-9 inside its active rows shows a few
