@@ -37,6 +37,13 @@ function(vfkit_add_plugin id)
     set(VFKIT_PLUGIN_OUTPUT_DIR "${PROJECT_BINARY_DIR}/${VFKIT_PLUGIN_SUBDIR}")
   endif()
 
+  # In tree the plugin is installed next to libvfkit_core; out of tree (VFKIT_CORE_LIBRARY_DIR
+  # set by vfkitConfig.cmake) it may go to another prefix, so it also looks in the package's.
+  set(install_rpath "$ORIGIN/../..")
+  if(DEFINED VFKIT_CORE_LIBRARY_DIR)
+    list(APPEND install_rpath "${VFKIT_CORE_LIBRARY_DIR}")
+  endif()
+
   add_library(${id} MODULE ${arg_SOURCES})
   target_link_libraries(${id} PRIVATE vfkit::core ${arg_LINK})
   # GCC marks template statics STB_GNU_UNIQUE, which silently makes a library impossible to
@@ -49,7 +56,7 @@ function(vfkit_add_plugin id)
     CXX_VISIBILITY_PRESET hidden
     VISIBILITY_INLINES_HIDDEN ON
     LIBRARY_OUTPUT_DIRECTORY "${VFKIT_PLUGIN_OUTPUT_DIR}"
-    INSTALL_RPATH "$ORIGIN/../..")
+    INSTALL_RPATH "${install_rpath}")
   if(NOT arg_NO_INSTALL)
     install(TARGETS ${id} LIBRARY DESTINATION "${VFKIT_PLUGIN_SUBDIR}" COMPONENT plugins)
   endif()
