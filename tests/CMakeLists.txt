@@ -29,3 +29,42 @@ vfkit_core_test(plugin_registry_test LINK ${CMAKE_DL_LIBS}
   DEPENDS lifetime_probe duplicate_a duplicate_b test_wrong_abi test_no_descriptor
           test_malformed_descriptor test_not_a_plugin test_unresolved_symbol)
 vfkit_core_test(cli_test LINK nlohmann_json::nlohmann_json DEPENDS vfkit)
+
+# ---- SDK and Python bindings (issue 8) --------------------------------------------------------
+# Installs this build into a temporary prefix, builds docs/examples/stay_inside_cylinder and the
+# three `vfkit new` skeletons against it alone, and runs them with the installed vfkit.
+add_test(NAME sdk_test
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sdk/sdk_test.sh ${PROJECT_SOURCE_DIR}
+                 ${PROJECT_BINARY_DIR})
+set_tests_properties(sdk_test PROPERTIES LABELS "sdk" TIMEOUT 600 RUN_SERIAL TRUE)
+if(VFKIT_HAVE_PYTHON)
+  # The interpreter for the tests: the first of the one the module was built for and Debian's
+  # that has pytest and numpy, of the same minor version (a pyenv shim may shadow Debian's).
+  set(vfkit_pytest_python "")
+  foreach(candidate ${Python3_EXECUTABLE} /usr/bin/python3)
+    execute_process(COMMAND ${candidate} -c
+                      "import sys, numpy, pytest; print('%d.%d' % sys.version_info[:2])"
+                    OUTPUT_VARIABLE version OUTPUT_STRIP_TRAILING_WHITESPACE
+                    RESULT_VARIABLE failed ERROR_QUIET)
+    if(NOT failed AND version VERSION_EQUAL "${VFKIT_PYTHON_VERSION}")
+      set(vfkit_pytest_python ${candidate})
+      break()
+    endif()
+  endforeach()
+  if(NOT vfkit_pytest_python)
+    message(WARNING "vfkit: no Python ${VFKIT_PYTHON_VERSION} with "
+                    "pytest and numpy: the python tests will fail (apt install python3-pytest)")
+    set(vfkit_pytest_python ${Python3_EXECUTABLE})
+  endif()
+  # The Python module against `vfkit step` / `plugins` / `validate` on the same inputs.
+  add_test(NAME python_test
+           COMMAND ${vfkit_pytest_python} -m pytest -q -p no:cacheprovider
+                   ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  add_test(NAME python_plot_example
+           COMMAND ${vfkit_pytest_python} ${PROJECT_SOURCE_DIR}/docs/examples/plot_run.py
+                   ${CMAKE_CURRENT_SOURCE_DIR}/python/arm.json
+                   --output ${CMAKE_CURRENT_BINARY_DIR}/plot_run.png)
+  set_tests_properties(python_test python_plot_example PROPERTIES
+    LABELS "python"
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;VFKIT_EXECUTABLE=$<TARGET_FILE:vfkit>;MPLBACKEND=Agg")
+endif()

@@ -1,0 +1,95 @@
+#!/usr/bin/env bash
+# End-to-end test of the installed SDK (ctest label "sdk"):
+#  1. install the build tree into a temporary prefix;
+#  2. configure, build and test docs/examples/stay_inside_cylinder with only that prefix;
+#  3. load it through VFKIT_PLUGIN_PATH: `vfkit plugins --json`, `vfkit validate`, `vfkit step`;
+#  4. `vfkit new primitive|solver|robot`: build each skeleton against the prefix, run its test,
+#     and run its fixture.json with `vfkit step`.
+# usage: sdk_test.sh SOURCE_DIR BUILD_DIR
+set -euo pipefail
+src=$(cd "$1" && pwd)
+build=$(cd "$2" && pwd)
+work=$(mktemp -d "${TMPDIR:-/tmp}/vfkit_sdk_test.XXXXXX")
+trap 'rm -rf "$work"' EXIT
+prefix="$work/prefix"
+jobs=${VFKIT_SDK_TEST_JOBS:-2}
+
+fail() { echo "sdk_test: FAIL: $*" >&2; exit 1; }
+step() { echo "== $*"; }
+
+# Nothing from the environment may help the example find vfkit or its plugins.
+unset VFKIT_PLUGIN_PATH vfkit_DIR CMAKE_PREFIX_PATH
+
+step "install into $prefix"
+cmake --install "$build" --prefix "$prefix" > "$work/install.log"
+for f in bin/vfkit include/vfkit/plugin.h lib/cmake/vfkit/vfkitConfig.cmake \
+         lib/cmake/vfkit/vfkitConfigVersion.cmake lib/cmake/vfkit/vfkitTargets.cmake \
+         lib/cmake/vfkit/vfkit_add_plugin.cmake lib/vfkit/plugins/vfkit_solver_qp.so; do
+  [[ -e "$prefix/$f" ]] || fail "installed tree lacks $f"
+done
+ls "$prefix"/lib/libvfkit_core.so* > /dev/null || fail "installed tree lacks libvfkit_core.so"
+if grep -rq "$src/core/src" "$prefix/include" "$prefix/lib/cmake"; then
+  fail "installed headers or package refer to core/src"
+fi
+vfkit="$prefix/bin/vfkit"
+
+# configure_build_test NAME SOURCE: builds SOURCE against the prefix only, runs its ctest.
+configure_build_test() {
+  local name=$1 source=$2 out="$work/build_$1"
+  cmake -S "$source" -B "$out" -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release \
+        -DCMAKE_CXX_FLAGS="-Wall -Wextra -Wpedantic -Werror" > "$out.configure.log" 2>&1 ||
+    { cat "$out.configure.log"; fail "$name: configure"; }
+  cmake --build "$out" -j "$jobs" > "$out.build.log" 2>&1 || { cat "$out.build.log"; fail "$name: build"; }
+  ctest --test-dir "$out" --output-on-failure > "$out.ctest.log" 2>&1 ||
+    { cat "$out.ctest.log"; fail "$name: its test"; }
+  grep -q "100% tests passed" "$out.ctest.log" || { cat "$out.ctest.log"; fail "$name: no test ran"; }
+}
+
+# check_loads NAME KIND PLUGIN_DIR FIXTURE: the plugin is listed, the fixture validates and steps.
+check_loads() {
+  local name=$1 kind=$2 dir=$3 fixture=$4
+  VFKIT_PLUGIN_PATH="$dir" "$vfkit" plugins --json > "$work/plugins_$name.json"
+  python3 - "$work/plugins_$name.json" "$name" "$kind" <<'PY' || fail "$name: not listed by vfkit plugins --json"
+import json, sys
+plugins = json.load(open(sys.argv[1]))["plugins"]
+hits = [p for p in plugins if p["name"] == sys.argv[2]]
+assert len(hits) == 1, hits
+assert hits[0]["kind"] == sys.argv[3], hits[0]
+assert hits[0]["abi_version"] >= 1, hits[0]
+assert hits[0]["parameters"], hits[0]
+PY
+  VFKIT_PLUGIN_PATH="$dir" "$vfkit" validate "$fixture" > "$work/validate_$name.log" 2>&1 ||
+    { cat "$work/validate_$name.log"; fail "$name: vfkit validate $fixture"; }
+  local rc=0
+  VFKIT_PLUGIN_PATH="$dir" "$vfkit" step "$fixture" --input 1,0.5,0,0,0,0 > "$work/step_$name.json" || rc=$?
+  [[ $rc -eq 0 ]] || { cat "$work/step_$name.json"; fail "$name: vfkit step exit $rc"; }
+  python3 - "$work/step_$name.json" <<'PY' || fail "$name: vfkit step status"
+import json, sys
+out = json.load(open(sys.argv[1]))
+assert out["status"] == "ok", out["status"]
+assert any(abs(v) > 0 for v in out["dq"]), out["dq"]
+PY
+  # Without the folder on the path the plugin is unknown: the test above did load it.
+  if "$vfkit" validate "$fixture" > /dev/null 2>&1; then fail "$name: validates without its folder"; fi
+}
+
+step "out-of-tree example docs/examples/stay_inside_cylinder"
+configure_build_test stay_inside_cylinder "$src/docs/examples/stay_inside_cylinder"
+check_loads stay_inside_cylinder primitive "$work/build_stay_inside_cylinder/lib/vfkit/plugins" \
+            "$src/tests/sdk/cylinder_fixture.json"
+
+for kind in primitive solver robot; do
+  name="my_new_$kind"
+  step "vfkit new $kind $name"
+  "$vfkit" new "$kind" "$name" "$work/$name" > /dev/null
+  configure_build_test "$name" "$work/$name"
+  check_loads "$name" "$kind" "$work/build_$name/lib/vfkit/plugins" "$work/$name/fixture.json"
+done
+
+step "vfkit new refuses a non-empty folder and a bad name"
+rc=0; "$vfkit" new primitive my_new_primitive "$work/my_new_primitive" 2> "$work/err" || rc=$?
+[[ $rc -eq 2 ]] && grep -q "not an empty folder" "$work/err" || fail "new into a non-empty folder: exit $rc"
+rc=0; "$vfkit" new robot Bad-Name "$work/x" 2> "$work/err" || rc=$?
+[[ $rc -eq 2 ]] && grep -q "NAME: expected a snake_case id" "$work/err" || fail "new with a bad name: exit $rc"
+
+echo "sdk_test: ok"
