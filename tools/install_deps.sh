@@ -8,7 +8,7 @@ packages=(
   libeigen3-dev libnlopt-cxx-dev libboost-dev libboost-filesystem-dev nlohmann-json3-dev
   libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev
   liburdfdom-dev liborocos-kdl-dev coinor-libipopt-dev
-  python3 python3-matplotlib python3-numpy
+  python3 python3-matplotlib python3-numpy python3-dev python3-pytest pybind11-dev
 )
 # Extra packages a caller needs (e.g. VFKIT_EXTRA_PACKAGES="clang" for the fuzzers).
 if [[ -n "${VFKIT_EXTRA_PACKAGES:-}" ]]; then
