@@ -1,0 +1,23 @@
+include(${PROJECT_SOURCE_DIR}/tests/conformance/conformance.cmake)
+# NLopt's CMake package: the C library is NLopt::nlopt (Debian: libnlopt-dev, pulled in by
+# libnlopt-cxx-dev, whose own package exports NLopt::nlopt_cxx). The plugin uses the C API.
+find_package(NLopt 2.7 CONFIG REQUIRED)
+if(TARGET NLopt::nlopt)
+  set(vfkit_sqp_nlopt NLopt::nlopt)
+else()
+  set(vfkit_sqp_nlopt NLopt::nlopt_cxx)
+endif()
+
+vfkit_add_plugin(sqp KIND solver SOURCES sqp.cpp LINK ${vfkit_sqp_nlopt}
+                 TEST sqp_test.cpp TEST_LINK vfkit_conformance vfkit_test_support)
+
+# Microbenchmarks of the nonlinear-form solvers (sqp and ipopt, loaded as plugins).
+if(VFKIT_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(nlp_bench ${PROJECT_SOURCE_DIR}/tests/bench/nlp_bench.cpp)
+  target_link_libraries(nlp_bench PRIVATE vfkit_conformance benchmark::benchmark)
+  add_dependencies(nlp_bench sqp)
+  if(TARGET ipopt)
+    add_dependencies(nlp_bench ipopt)
+  endif()
+endif()
