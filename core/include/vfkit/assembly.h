@@ -18,6 +18,7 @@ namespace vfkit {
 struct PluginSpec {
   std::string plugin;
   Json params;
+  /// The keys of this entry with units, ranges and defaults (docs/fixture-format.md).
   static void describe(ParamSchema<PluginSpec>& s);
 };
 
@@ -26,6 +27,7 @@ struct RobotSpec {
   std::string plugin;
   Json params;
   std::vector<double> q0;  ///< empty: zeros, clamped into the joint limits
+  /// The keys of this entry with units, ranges and defaults (docs/fixture-format.md).
   static void describe(ParamSchema<RobotSpec>& s);
 };
 
@@ -43,6 +45,7 @@ struct FrameSpec {
   Vector3 target = Vector3::Zero();  ///< closest_point: the point (port) in the base frame (m)
   std::vector<double>
       segment;  ///< closest_point: [min, max] along the line from line_origin (m); empty = infinite
+  /// The keys of this entry with units, ranges and defaults (docs/fixture-format.md).
   static void describe(ParamSchema<FrameSpec>& s);
 };
 
@@ -53,7 +56,9 @@ struct ConstraintSpec {
   double preferred = 0.0;  ///< radius of the preferred region (no resistance), region units
   double limit = -1.0;  ///< radius of the forbidden boundary; < preferred in the file = preferred
   double slack_weight = 0.0;  ///< w_s; required (> 0) when limit > preferred
+  /// True if the fixture has a band (limit > preferred) paid for with slack.
   bool soft() const noexcept { return limit > preferred; }
+  /// The keys of this entry with units, ranges and defaults (docs/fixture-format.md).
   static void describe(ParamSchema<ConstraintSpec>& s);
 };
 
@@ -65,6 +70,7 @@ struct FixtureSpec {
   double weight = 1.0;  ///< w_i, scales the objective rows
   Json params;
   ConstraintSpec constraint;
+  /// The keys of this entry with units, ranges and defaults (docs/fixture-format.md).
   static void describe(ParamSchema<FixtureSpec>& s);
 };
 
@@ -76,6 +82,7 @@ struct InputSpec {
   double torque_gain = 0.1;       ///< (rad/s)/(N m)
   double max_translation = 1e-3;  ///< bound on |dp_d| per cycle (m)
   double max_rotation = 1e-2;     ///< bound on |dw_d| per cycle (rad)
+  /// The keys of this entry with units, ranges and defaults (docs/fixture-format.md).
   static void describe(ParamSchema<InputSpec>& s);
 };
 
@@ -83,6 +90,7 @@ struct InputSpec {
 struct BoundsSpec {
   bool joint_limits = true;            ///< keep q + dq within the robot's limits
   std::vector<double> max_joint_step;  ///< per joint, or one value for all (rad or m per cycle)
+  /// The keys of this entry with units, ranges and defaults (docs/fixture-format.md).
   static void describe(ParamSchema<BoundsSpec>& s);
 };
 
@@ -102,6 +110,7 @@ struct Assembly {
 
   std::filesystem::path file;      ///< where it was read from (empty for an in-memory document)
   std::filesystem::path base_dir;  ///< relative paths resolve against this folder
+  /// The keys of this entry with units, ranges and defaults (docs/fixture-format.md).
   static void describe(ParamSchema<Assembly>& s);
 };
 

@@ -25,6 +25,7 @@ enum class CycleStatus {
   solver_failure,    ///< the solver failed, stalled or ran out of iterations or time
   unsafe_solution,   ///< the solver's dq violates a hard constraint or bound beyond tolerance
 };
+/// The status as the word printed by `vfkit step` ("ok", "infeasible", ...).
 const char* to_string(CycleStatus status) noexcept;
 
 /// Per-fixture report of the last cycle.
@@ -62,8 +63,11 @@ class Controller {
   CycleResult step(const Eigen::Ref<const VectorX>& q, const Vector6& wrench_input,
                    Eigen::Ref<VectorX> dq) noexcept;
 
+  /// Degrees of freedom of the robot: the length of q and dq.
   int dof() const noexcept;
+  /// The robot plugin object.
   const Robot& robot() const noexcept;
+  /// The assembly the controller was built from.
   const Assembly& assembly() const noexcept;
   /// The initial configuration: the assembly's q0 (zeros if absent) within the joint limits.
   const VectorX& initial_configuration() const noexcept;
@@ -71,9 +75,11 @@ class Controller {
   const Problem& problem() const noexcept;
   /// The solution x = [dq; s] of the last cycle.
   const VectorX& solution() const noexcept;
+  /// One report per fixture (assembly order) of the last cycle.
   const std::vector<FixtureReport>& fixture_reports() const noexcept;
   /// The state of task frame `index` (assembly order) after the last step.
   const FrameState& frame_state(int index) const noexcept;
+  /// Index of the task frame `name`. Throws InputError for an unknown name.
   int frame_index(const std::string& name) const;
   /// The solver, to benchmark or reset it.
   Solver& solver() noexcept;

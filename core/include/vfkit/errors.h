@@ -23,8 +23,11 @@ class InputError : public std::runtime_error {
   /// The same error with the file it came from; what() then starts with `file: `.
   [[nodiscard]] InputError in_file(const std::string& file) const;
 
+  /// The JSON path of the offending value (may be empty).
   const std::string& path() const noexcept { return path_; }
+  /// What is wrong, without file and path.
   const std::string& message() const noexcept { return message_; }
+  /// The file the value came from (may be empty).
   const std::string& file() const noexcept { return file_; }
 
  private:
@@ -39,6 +42,7 @@ class InputError : public std::runtime_error {
 /// A plugin that cannot be found, loaded or trusted. what() names the library file.
 class PluginError : public std::runtime_error {
  public:
+  /// @param message the whole text, naming the library file.
   explicit PluginError(const std::string& message) : std::runtime_error(message) {}
 };
 

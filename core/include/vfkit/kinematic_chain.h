@@ -42,6 +42,7 @@ enum class JointType {
   prismatic,  ///< translation by q (m) along the unit axis
   fixed,      ///< no motion, no entry in q
 };
+/// The joint type as written in files ("revolute", "prismatic", "fixed").
 const char* to_string(JointType type) noexcept;
 
 /// One joint of a KinematicChain and the link it carries.
@@ -136,6 +137,7 @@ class KinematicChain {
 /// The chain is evaluated at q = 0 on construction, so link_pose() is valid from the start.
 class ChainRobot : public Robot {
  public:
+  /// The Robot interface, delegated to the chain (see robot.h).
   int dof() const noexcept override { return chain_.dof(); }
   const std::vector<std::string>& link_names() const noexcept override {
     return chain_.link_names();

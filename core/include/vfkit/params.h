@@ -48,6 +48,7 @@ enum class ParamType {
   object,  ///< one nested object with its own schema
   json,    ///< any JSON value, passed on unread (a plugin's own parameters)
 };
+/// The type as shown by `vfkit plugins` ("number", "vector3", ...).
 const char* to_string(ParamType type) noexcept;
 
 /// Rules and documentation of one parameter. Designated initialisers keep call sites readable.
@@ -83,6 +84,7 @@ struct ParamInfo {
 
   /// "(0, inf)", "[3, 256]", "one of: linear, nonlinear", or "" when unrestricted.
   std::string range_text() const;
+  /// The entry of `vfkit plugins --json`: name, type, unit, description, default, range.
   Json to_json() const;
 };
 
@@ -116,8 +118,12 @@ ParamInfo make_info(const char* name, ParamType type, const ParamSpec& spec);
 template <class P>
 class ParamSchema {
  public:
+  /// Builds the schema by calling P::describe(*this).
   ParamSchema() { P::describe(*this); }
 
+  /// Declares the parameter `name` stored in `field`; its JSON type follows the field's C++
+  /// type (bool, int, double, string, Vector3, vector of numbers, vector of points). The
+  /// field's in-class initialiser is the default unless `spec.required`. Returns *this.
   ParamSchema& add(const char* name, bool P::*field, const ParamSpec& spec = {}) {
     return bind(name, ParamType::boolean, spec, field,
                 [](const Json& j, const ParamInfo& i, const ParamContext&) {

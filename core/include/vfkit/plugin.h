@@ -31,6 +31,7 @@ namespace vfkit {
 inline constexpr std::uint32_t kAbiVersion = 1;
 
 enum class PluginKind : std::uint32_t { robot, primitive, solver };
+/// "robot", "primitive" or "solver".
 const char* to_string(PluginKind kind) noexcept;
 
 /// What a plugin library exports. Exactly one of the three factories is set, the one of `kind`.
@@ -46,7 +47,9 @@ struct PluginDescriptor {
   Solver* (*create_solver)(const Json& params, const ParamContext& context);
 };
 
+/// What the export macros expand to; not for direct use.
 namespace plugin_detail {
+/// The factory: reads PARAMS with its schema (throws InputError) and constructs the class.
 template <class Base, class T, class P>
 Base* create(const Json& params, const ParamContext& context) {
   static_assert(std::is_base_of_v<Base, T>,
@@ -56,6 +59,7 @@ Base* create(const Json& params, const ParamContext& context) {
   static const ParamSchema<P> schema;
   return new T(schema.read(params, context));
 }
+/// The parameter list of PARAMS, for the descriptor.
 template <class P>
 std::vector<ParamInfo> parameters() {
   return ParamSchema<P>().infos();

@@ -19,6 +19,7 @@ namespace vfkit {
 struct PluginDeleter {
   std::shared_ptr<const void> library;
   template <class T>
+  /// Deletes `object`, then drops this reference to its library.
   void operator()(T* object) noexcept {
     delete object;
     library.reset();  // after the destructor ran: it lives in the library
@@ -38,6 +39,8 @@ struct PluginInfo {
   std::string summary;
   std::filesystem::path library;
   std::vector<ParamInfo> parameters;
+  /// The entry of `vfkit plugins --json`: name, kind, version, abi_version, summary,
+  /// library, parameters.
   Json to_json() const;
 };
 
@@ -59,8 +62,11 @@ class PluginRegistry {
   PluginRegistry(const PluginRegistry&) = delete;
   PluginRegistry& operator=(const PluginRegistry&) = delete;
 
+  /// Every plugin found, in search order.
   const std::vector<PluginInfo>& plugins() const noexcept { return infos_; }
+  /// One message per library that was skipped, naming the file and the reason.
   const std::vector<std::string>& problems() const noexcept { return problems_; }
+  /// The folders scanned, in order.
   const std::vector<std::filesystem::path>& search_path() const noexcept { return search_path_; }
 
   /// The plugin `name` of `kind`. Throws InputError (empty path) for a name that contains
@@ -72,8 +78,10 @@ class PluginRegistry {
   /// path), or bad parameters (path relative to `params`).
   PluginPtr<Robot> create_robot(std::string_view name, const Json& params,
                                 const ParamContext& context) const;
+  /// As create_robot(), for a primitive plugin.
   PluginPtr<Primitive> create_primitive(std::string_view name, const Json& params,
                                         const ParamContext& context) const;
+  /// As create_robot(), for a solver plugin.
   PluginPtr<Solver> create_solver(std::string_view name, const Json& params,
                                   const ParamContext& context) const;
 

@@ -24,6 +24,7 @@ std::vector<Vector3> sphere_normals(int n);
 /// Distance from the centre to the farthest vertex of the polyhedron {e : n_k' e <= 1}
 /// (infinity if unbounded). For a polygon this is 1 / cos(pi/N).
 double circumradius(const std::vector<Vector3>& normals);
+/// The same for a polygon {e : n_k' e <= 1} in the plane.
 double circumradius(const std::vector<Eigen::Vector2d>& normals);
 
 }  // namespace vfkit

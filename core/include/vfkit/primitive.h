@@ -33,6 +33,7 @@ enum class ErrorShape {
 };
 /// Length of the error vector of `shape` (0, 1, 2, 3).
 int error_dimension(ErrorShape shape) noexcept;
+/// "none", "halfspace", "polygon" or "sphere".
 const char* to_string(ErrorShape shape) noexcept;
 
 /// What the user asks for this cycle, already mapped to the base frame by the core.

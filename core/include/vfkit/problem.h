@@ -24,6 +24,7 @@ struct ProblemShape {
   int n_slack = 0;      ///< slack variables (after dq in x)
   int m_linear = 0;     ///< rows of A
   int m_nonlinear = 0;  ///< nonlinear constraints
+  /// Number of variables, n_dq + n_slack.
   int n() const noexcept { return n_dq + n_slack; }
   bool operator==(const ProblemShape&) const = default;
 };

@@ -57,8 +57,11 @@ class Robot {
   }
 
  private:
+  /// Implementation of set_configuration(): q has length dof() and finite entries.
   virtual bool do_set_configuration(const Eigen::Ref<const VectorX>& q) noexcept = 0;
+  /// Implementation of link_pose(): `link` is a valid id.
   virtual const Isometry3& do_link_pose(int link) const noexcept = 0;
+  /// Implementation of point_jacobian(): `link` is valid, `J` is 6 x dof.
   virtual void do_point_jacobian(int link, const Vector3& p_base,
                                  Eigen::Ref<Jacobian> J) const noexcept = 0;
 };

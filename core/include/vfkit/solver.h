@@ -16,6 +16,7 @@ enum class SolverStatus {
   numerical_error,  ///< a factorisation failed, a value became non-finite, ...
   invalid_input,    ///< wrong sizes, NaN in the data, lb > ub, nonlinear rows unsupported
 };
+/// The status word ("optimal", "infeasible", ...).
 const char* to_string(SolverStatus status) noexcept;
 /// Parses a status word; returns false if `text` is not one.
 bool parse_solver_status(std::string_view text, SolverStatus& status) noexcept;
@@ -44,6 +45,7 @@ class Solver {
   /// Sizes the solver for problems of `shape`. Throws InputError if the shape is not
   /// supported (nonlinear rows for a QP solver).
   void configure(const ProblemShape& shape);
+  /// The shape of the last configure().
   const ProblemShape& shape() const noexcept { return shape_; }
 
   /// Solves `problem`. On entry `x` (length n) holds a guess (the previous cycle's solution,
@@ -55,6 +57,7 @@ class Solver {
   virtual void reset() noexcept {}
 
  private:
+  /// Sizes the implementation's buffers for `shape` (called by configure()); may throw InputError.
   virtual void do_configure(const ProblemShape& shape) = 0;
   /// Called only with a problem of the configured shape, finite H, g, A, lb <= ub and
   /// lbA <= ubA. Fill status, iterations and kkt_residual; the base sets time and objective.
