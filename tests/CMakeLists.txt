@@ -33,12 +33,7 @@ vfkit_core_test(controller_test LINK vfkit_test_support
   DEPENDS planar_nlink stay_on_point follow_input qp)
 
 # ---- SDK and Python bindings (issue 8) --------------------------------------------------------
-# Installs this build into a temporary prefix, builds docs/examples/stay_inside_cylinder and the
-# three `vfkit new` skeletons against it alone, and runs them with the installed vfkit.
-add_test(NAME sdk_test
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sdk/sdk_test.sh ${PROJECT_SOURCE_DIR}
-                 ${PROJECT_BINARY_DIR})
-set_tests_properties(sdk_test PROPERTIES LABELS "sdk" TIMEOUT 600 RUN_SERIAL TRUE)
+set(vfkit_sdk_test_python "")
 if(VFKIT_HAVE_PYTHON)
   # The interpreter for the tests: the first of the one the module was built for and Debian's
   # that has pytest and numpy, of the same minor version (a pyenv shim may shadow Debian's).
@@ -66,7 +61,16 @@ if(VFKIT_HAVE_PYTHON)
            COMMAND ${vfkit_pytest_python} ${PROJECT_SOURCE_DIR}/docs/examples/plot_run.py
                    ${CMAKE_CURRENT_SOURCE_DIR}/python/arm.json
                    --output ${CMAKE_CURRENT_BINARY_DIR}/plot_run.png)
+  set(vfkit_sdk_test_python ${vfkit_pytest_python})
   set_tests_properties(python_test python_plot_example PROPERTIES
     LABELS "python"
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;VFKIT_EXECUTABLE=$<TARGET_FILE:vfkit>;MPLBACKEND=Agg")
 endif()
+# Installs this build into a temporary prefix, builds docs/examples/stay_inside_cylinder and the
+# three `vfkit new` skeletons against it alone, and runs them with the installed vfkit (and the
+# installed Python module, if built).
+add_test(NAME sdk_test
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sdk/sdk_test.sh ${PROJECT_SOURCE_DIR}
+                 ${PROJECT_BINARY_DIR} ${vfkit_sdk_test_python})
+set_tests_properties(sdk_test PROPERTIES LABELS "sdk" TIMEOUT 600 RUN_SERIAL TRUE)
+# ---- end of SDK and Python bindings ------------------------------------------------------------

@@ -5,13 +5,16 @@
 #  3. load it through VFKIT_PLUGIN_PATH: `vfkit plugins --json`, `vfkit validate`, `vfkit step`;
 #  4. `vfkit new primitive|solver|robot`: build each skeleton against the prefix, run its test,
 #     and run its fixture.json with `vfkit step`.
-# usage: sdk_test.sh SOURCE_DIR BUILD_DIR
+#  5. if the Python module was built and PYTHON is given: import it from the prefix and step the
+#     out-of-tree plugin's fixture.
+# usage: sdk_test.sh SOURCE_DIR BUILD_DIR [PYTHON]
 set -euo pipefail
 src=$(cd "$1" && pwd)
 build=$(cd "$2" && pwd)
 work=$(mktemp -d "${TMPDIR:-/tmp}/vfkit_sdk_test.XXXXXX")
 trap 'rm -rf "$work"' EXIT
 prefix="$work/prefix"
+python=${3:-}
 jobs=${VFKIT_SDK_TEST_JOBS:-2}
 
 fail() { echo "sdk_test: FAIL: $*" >&2; exit 1; }
@@ -85,6 +88,22 @@ for kind in primitive solver robot; do
   configure_build_test "$name" "$work/$name"
   check_loads "$name" "$kind" "$work/build_$name/lib/vfkit/plugins" "$work/$name/fixture.json"
 done
+
+if [[ -n "$python" ]] && ls "$prefix"/lib/python3/dist-packages/vfkit*.so > /dev/null 2>&1; then
+  step "python module from the prefix"
+  PYTHONPATH="$prefix/lib/python3/dist-packages" \
+  VFKIT_PLUGIN_PATH="$work/build_stay_inside_cylinder/lib/vfkit/plugins" \
+    "$python" - "$src/tests/sdk/cylinder_fixture.json" "$prefix" <<'PY' || fail "python module from the prefix"
+import os, sys
+import numpy as np
+import vfkit
+assert os.path.realpath(vfkit.__file__).startswith(os.path.realpath(sys.argv[2])), vfkit.__file__
+c = vfkit.Controller(sys.argv[1])
+out = c.step(wrench=np.array([1.0, 0.5, 0, 0, 0, 0]))
+assert out["status"] == "ok", out
+assert [p["name"] for p in c.plugins()][1] == "stay_inside_cylinder"
+PY
+fi
 
 step "vfkit new refuses a non-empty folder and a bad name"
 rc=0; "$vfkit" new primitive my_new_primitive "$work/my_new_primitive" 2> "$work/err" || rc=$?
