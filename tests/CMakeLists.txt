@@ -29,3 +29,8 @@ vfkit_core_test(plugin_registry_test LINK ${CMAKE_DL_LIBS}
   DEPENDS lifetime_probe duplicate_a duplicate_b test_wrong_abi test_no_descriptor
           test_malformed_descriptor test_not_a_plugin test_unresolved_symbol)
 vfkit_core_test(cli_test LINK nlohmann_json::nlohmann_json DEPENDS vfkit)
+
+# ---- experiments (issue 6, `vfkit run`): the paper's findings on closed-loop traces ----------
+vfkit_core_test(run_test LINK vfkit_test_support
+  DEPENDS vfkit steady_hand planar_nlink follow_curve port follow_input stay_on_point qp)
+set_tests_properties(run_test PROPERTIES LABELS "experiment")

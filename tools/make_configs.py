@@ -92,7 +92,10 @@ TRAVERSE = {
     "description": "traverse the path from one end to the other: 4 N on the handle along each "
                    "quarter-wave chord in turn",
     "duration": 8.3,
-    "tolerance": 1e-6,
+    # One cycle's linearisation error: when the user pushes into a wall the joint-step bound
+    # (1e-3 per cycle) becomes active and the true kinematics differ from the linearised
+    # ones by up to ~5 um (half the robot's 10 um resolution) at the next cycle.
+    "tolerance": 5e-6,
     "force": {"profile": "piecewise", "points": [
         {"time": t, "wrench": w} for t, w in
         ((0.0, DOWN), (2.2, DOWN), (2.3, UP), (6.4, UP), (6.5, DOWN), (8.3, DOWN))]},
@@ -119,6 +122,12 @@ def write(name, doc):
 
 
 def main():
+    # The demo's default: soft, linear form (the nonlinear form needs the `sqp` solver, which
+    # is not on main yet).
+    write("port_and_path.json",
+          port_and_path("linear", W_SOFT, TRAVERSE, "port and path (demo: soft, linear)",
+                        "Section IV: tip on the sinusoid, shaft through the port, soft "
+                        "(w_s = 1e-3), linear form (16 hyperplanes); " + TRAVERSE["description"]))
     for form in ("linear", "nonlinear"):
         for kind, w_s in (("soft", W_SOFT), ("hard", W_HARD)):
             write(f"port_and_path_{kind}_{form}.json",
@@ -131,5 +140,130 @@ def main():
                                 RAMP["description"]))
 
 
+# Figure 5: a planar 6-link arm whose joint 3 is held within 5 mm of where it starts while a
+# constant force on the tip drags the arm; the same motion in both constraint forms.
+PLANAR_LINKS = [0.3, 0.25, 0.2, 0.15, 0.1, 0.05]
+PLANAR_Q0 = [0.4, 0.4, 0.4, 0.4, 0.4, 0.4]
+
+
+def planar_point(q, links, upto):
+    x = y = th = 0.0
+    for i in range(upto):
+        th += q[i]
+        x += links[i] * math.cos(th)
+        y += links[i] * math.sin(th)
+    return [round(x, 12), round(y, 12), 0.0]
+
+
+def planar(form):
+    constraint = {"form": form, "preferred": 0.005}
+    if form == "linear":
+        constraint["hyperplanes"] = 6  # a cube about the ball: a square in the arm's plane
+    return {
+        "name": f"planar 6-link, joint 3 held to a point, {form}",
+        "description": "Figure 5: joint 3 held within 5 mm of a point while the user drags the "
+                       f"tip; {form} form",
+        "robot": {"plugin": "planar_nlink", "params": {"links": PLANAR_LINKS}, "q0": PLANAR_Q0},
+        "frames": [{"name": "joint3", "link": "link3"}, {"name": "tip", "link": "tip"}],
+        "fixtures": [
+            {"name": "joint3_on_point", "primitive": "stay_on_point", "frame": "joint3",
+             "weight": 0.0, "params": {"point": planar_point(PLANAR_Q0, PLANAR_LINKS, 2)},
+             "constraint": constraint},
+            {"name": "hand", "primitive": "follow_input", "frame": "tip", "weight": 1.0,
+             "params": {"rotation": False}},
+        ],
+        "solver": {"plugin": "qp" if form == "linear" else "sqp"},
+        "input": {"frame": "", "force_gain": 0.05},
+        "bounds": {"max_joint_step": [0.01]},
+        "period": 0.001,
+        "scenario": {
+            "description": "a constant 2 N on the tip towards -x, then +y",
+            "duration": 3.0,
+            "force": {"profile": "piecewise", "points": [
+                {"time": 0.0, "wrench": [-2.0, 0, 0, 0, 0, 0]},
+                {"time": 1.5, "wrench": [-2.0, 0, 0, 0, 0, 0]},
+                {"time": 1.6, "wrench": [0, 2.0, 0, 0, 0, 0]}]},
+        },
+    }
+
+
+def example(primitive, params, constraint, wrench, description, frame="tip", extra_frames=()):
+    fixtures = [{"name": primitive, "primitive": primitive, "frame": frame, "weight": 0.0,
+                 "params": params}]
+    if constraint:
+        fixtures[0]["constraint"] = constraint
+    if primitive != "follow_input":
+        fixtures.append({"name": "hand", "primitive": "follow_input", "frame": "handle",
+                         "weight": 1.0, "params": {"rotation": False}})
+    else:
+        fixtures[0]["weight"] = 1.0
+    return {
+        "name": f"{primitive} example",
+        "description": description,
+        "robot": {"plugin": "steady_hand"},
+        "frames": [{"name": "tip", "link": "tool_tip"}, {"name": "handle", "link": "handle"}]
+        + list(extra_frames),
+        "fixtures": fixtures,
+        "solver": {"plugin": "qp"},
+        "input": {"frame": "handle", "force_gain": 0.01},
+        "bounds": {"max_joint_step": [0.001]},
+        "scenario": {"description": description, "duration": 1.0,
+                     "force": {"profile": "constant", "wrench": wrench}},
+    }
+
+
+def soft_linear(preferred, limit, n=16):
+    return {"form": "linear", "hyperplanes": n, "preferred": preferred, "limit": limit,
+            "slack_weight": 1e-3}
+
+
+EXAMPLES = {
+    "stay_on_point": example(
+        "stay_on_point", {"point": [0, 0, 0]}, soft_linear(0.0005, 0.001, 20), [1, 1, 0, 0, 0, 0],
+        "the tip stays within 1 mm of the origin while the user pushes the handle sideways"),
+    "maintain_direction": example(
+        "maintain_direction", {"direction": [0, 0, -1]},
+        {"form": "linear", "hyperplanes": 20, "preferred": 0.05}, [1, 0, 0, 0, 0, 0],
+        "the tool keeps pointing down (within 0.05 rad) while the user pushes the handle along x"),
+    "move_along_line": example(
+        "move_along_line", {"point": [0, 0, 0], "direction": [1, 0, 0]},
+        soft_linear(0.0005, 0.002, 8), [1, 1, 0, 0, 0, 0],
+        "the tip moves along the base x axis only; the push along y is resisted"),
+    "rotate_around_line": example(
+        "rotate_around_line", {"direction": [1, 0, 0]},
+        {"form": "linear", "hyperplanes": 16, "preferred": 0.01}, [1, 0, 0, 0, 0, 0],
+        "the tool stays perpendicular to the base x axis (within 0.01 rad) as the user pushes "
+        "the handle along x"),
+    "stay_above_plane": example(
+        "stay_above_plane", {"point": [0, 0, -0.002], "normal": [0, 0, 1]},
+        {"form": "linear", "preferred": -0.001, "limit": 0.0, "slack_weight": 1e-3},
+        [0, 0, 1, 0, 0, 0],
+        "the user pushes the tip down onto a floor 2 mm below it; it stops at the floor"),
+    "follow_curve": example(
+        "follow_curve", {"sinusoid": {"amplitude": 0.005, "wavelength": 0.04,
+                                      "start": -0.02, "end": 0.02}},
+        soft_linear(0.0002, 0.001), [-1, 0, 0, 0, 0, 0],
+        "the tip follows a gentle sinusoid as the user pushes the handle along x"),
+    "port": example(
+        "port", {"port": [0, 0, 0.03]}, soft_linear(0.0005, 0.001), [1, 0.5, 0, 0, 0, 0],
+        "the shaft pivots through a port 30 mm above the tip as the user moves the handle",
+        frame="shaft",
+        extra_frames=[{"name": "shaft", "type": "closest_point", "link": "tool_holder",
+                       "target": [0, 0, 0.03]}]),
+    "follow_input": example(
+        "follow_input", {"rotation": False}, None, [1, 0, 0, 0, 0, 0],
+        "no fixture: the handle moves with the user's force (admittance), 10 mm/s per N",
+        frame="handle"),
+}
+
+
+def write_more():
+    for form in ("linear", "nonlinear"):
+        write(f"planar_6link_point_{form}.json", planar(form))
+    for name, doc in EXAMPLES.items():
+        write(f"examples/{name}.json", doc)
+
+
 if __name__ == "__main__":
     main()
+    write_more()

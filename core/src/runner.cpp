@@ -581,7 +581,7 @@ const Trace& Runner::run(const std::function<void(const RunProgress&)>& progress
   s.trace.rows_ = 0;
   std::fill(s.trace.data_.begin(), s.trace.data_.end(), kNaN);
   for (FixtureSummary& f : s.fixtures) {
-    f.max_error = 0.0;
+    f.max_error = -std::numeric_limits<double>::infinity();
     f.max_excess = -std::numeric_limits<double>::infinity();
     f.cycles_beyond_preferred = f.cycles_beyond_limit = f.cycles_beyond_enforced = 0;
   }

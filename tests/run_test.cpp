@@ -1,0 +1,344 @@
+// The paper's findings (Section V, Figures 5-8, Table III's experiment) as assertions on the
+// traces of `vfkit run`'s closed loop, plus the scenario's input checks.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include "allocation_counter.h"
+#include "vfkit/runner.h"
+
+namespace vfkit {
+namespace {
+
+const std::filesystem::path kConfigs = std::filesystem::path(VFKIT_SOURCE_DIR) / "configs";
+
+const PluginRegistry& registry() {
+  static const PluginRegistry r;
+  return r;
+}
+
+bool has_solver(const std::string& id) {
+  for (const auto& info : registry().plugins()) {
+    if (info.name == id && info.kind == PluginKind::solver) return true;
+  }
+  return false;
+}
+
+#define SKIP_WITHOUT_SQP()                                                                   \
+  if (!has_solver("sqp"))                                                                    \
+  GTEST_SKIP() << "the nonlinear form needs the solver plugin 'sqp', which is not built on " \
+                  "this branch (it lands on main from branch nlp)"
+
+struct RunRecord {
+  std::unique_ptr<Runner> runner;
+  RunSummary summary;
+  const Trace& trace() const { return runner->trace(); }
+  std::vector<double> col(const std::string& name) const { return trace().values(name); }
+};
+
+RunRecord run(const std::string& config, double duration = 0.0) {
+  RunRecord r;
+  r.runner = std::make_unique<Runner>(load_assembly(kConfigs / config), registry(), duration);
+  r.runner->run();
+  r.summary = r.runner->summary();
+  return r;
+}
+
+const FixtureSummary& fixture(const RunSummary& s, const std::string& name) {
+  for (const FixtureSummary& f : s.fixtures) {
+    if (f.name == name) return f;
+  }
+  throw std::runtime_error("no fixture " + name);
+}
+
+// Circumradius of the 16-gon of the port-and-path configs, relative to its inradius.
+const double kPolygon16 = 1.0 / std::cos(std::numbers::pi / 16);
+constexpr double kTolerance = 5e-6;  // the traverse scenarios' tolerance (m)
+constexpr double kEnd = 0.0075;      // the curve runs from x = -7.5 mm to +7.5 mm
+
+// ---------------------------------------------------------------------------------------------
+// Scenario input
+
+Assembly with_scenario(const Json& scenario, const std::filesystem::path& dir) {
+  Json doc = read_json_file(kConfigs / "examples" / "stay_on_point.json");
+  doc["scenario"] = scenario;
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "bad.json") << doc.dump(1);
+  return load_assembly(dir / "bad.json");
+}
+
+std::string scenario_error(
+    const Json& scenario,
+    const std::filesystem::path& dir = std::filesystem::temp_directory_path() / "vfkit_run_test") {
+  const Assembly a = with_scenario(scenario, dir);
+  try {
+    Runner runner(a, registry());
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(Scenario, UnknownProfileIsAPathQualifiedError) {
+  EXPECT_EQ(scenario_error({{"duration", 1.0}, {"force", {{"profile", "sine"}}}}),
+            "bad.json: scenario.force.profile: expected one of: constant, ramp, piecewise, "
+            "samples; got \"sine\"");
+}
+
+TEST(Scenario, NegativeDurationIsAPathQualifiedError) {
+  EXPECT_EQ(
+      scenario_error(
+          {{"duration", -1},
+           {"force", {{"profile", "constant"}, {"wrench", Json::array({0, 0, 0, 0, 0, 0})}}}}),
+      "bad.json: scenario.duration: expected a positive number, got -1");
+}
+
+TEST(Scenario, UnparsableSampleFileNamesTheLine) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "vfkit_run_test";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "bad.csv") << "time,fx,fy,fz\n0,1,2,3\n0.5,1,x,3\n";
+  EXPECT_EQ(scenario_error(
+                {{"duration", 1.0}, {"force", {{"profile", "samples"}, {"file", "bad.csv"}}}}, dir),
+            "bad.json: scenario.force.file: bad.csv line 3: expected 4 numbers (time, Fx, Fy, "
+            "Fz) or 7 (time, Fx, Fy, Fz, Tx, Ty, Tz), got '0.5,1,x,3'");
+  std::ofstream(dir / "decreasing.csv") << "0,1,0,0\n0.5,1,0,0\n0.5,2,0,0\n";
+  EXPECT_EQ(scenario_error({{"duration", 1.0},
+                            {"force", {{"profile", "samples"}, {"file", "decreasing.csv"}}}},
+                           dir),
+            "bad.json: scenario.force.file: decreasing.csv line 3: times must increase strictly, "
+            "got 0.5 after 0.500000");
+}
+
+TEST(Scenario, KeysOfAnotherProfileAreRejected) {
+  EXPECT_EQ(scenario_error({{"duration", 1.0},
+                            {"force",
+                             {{"profile", "constant"},
+                              {"wrench", Json::array({0, 0, 0, 0, 0, 0})},
+                              {"to", Json::array({0, 0, 0, 0, 0, 0})}}}}),
+            "bad.json: scenario.force.to: not used by profile 'constant'");
+  EXPECT_EQ(
+      scenario_error(
+          {{"force", {{"profile", "constant"}, {"wrench", Json::array({0, 0, 0, 0, 0, 0})}}}}),
+      "bad.json: scenario.duration: required key is missing (or give --duration)");
+}
+
+TEST(ForceProfile, RampPiecewiseAndSamplesInterpolateLinearlyAndHoldOutside) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "vfkit_run_test";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "good.csv") << "# a comment\ntime,Fx,Fy,Fz,Tx,Ty,Tz\n0.2,0,0,0,0,0,0\n"
+                                     "0.6,4,-2,0,0,0,1\n";
+  const Scenario ramp = parse_scenario(with_scenario({{"duration", 1.0},
+                                                      {"force",
+                                                       {{"profile", "ramp"},
+                                                        {"to", Json::array({2, 0, 0, 0, 0, 0})},
+                                                        {"start", 0.5},
+                                                        {"end", 1.5}}}},
+                                                     dir));
+  EXPECT_DOUBLE_EQ(ramp.force.at(0.2)[0], 0.0);
+  EXPECT_DOUBLE_EQ(ramp.force.at(1.0)[0], 1.0);
+  EXPECT_DOUBLE_EQ(ramp.force.at(3.0)[0], 2.0);
+  const Scenario samples = parse_scenario(with_scenario(
+      {{"duration", 1.0}, {"force", {{"profile", "samples"}, {"file", "good.csv"}}}}, dir));
+  ASSERT_EQ(samples.force.knots().size(), 2u);
+  EXPECT_DOUBLE_EQ(samples.force.at(0.5)[0], 3.0);
+  EXPECT_DOUBLE_EQ(samples.force.at(0.5)[1], -1.5);
+  EXPECT_DOUBLE_EQ(samples.force.at(0.5)[5], 0.75);
+  EXPECT_DOUBLE_EQ(samples.force.at(0.0)[0], 0.0);
+  EXPECT_DOUBLE_EQ(samples.force.at(9.0)[1], -2.0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Table III's experiment and Figure 8: traversing the path
+
+void expect_traverses(const RunRecord& r) {
+  const auto x = r.col("tip_x");
+  EXPECT_LT(std::abs(x.front() + kEnd), 1e-6) << "starts at the first end";
+  EXPECT_GT(x.back(), kEnd - 0.0006) << "reaches the other end";
+  EXPECT_EQ(r.summary.failures, 0);
+  EXPECT_EQ(r.summary.hard_violations, 0) << "worst " << r.summary.worst_violation;
+  const FixtureSummary& port = fixture(r.summary, "port");
+  EXPECT_LE(port.max_error, port.enforced + kTolerance) << "the port is respected throughout";
+}
+
+TEST(PortAndPath, SoftLinearCarriesTheTipFromOneEndToTheOtherThroughThePort) {
+  const RunRecord r = run("port_and_path_soft_linear.json");
+  expect_traverses(r);
+  // Soft: the tip uses its safety region (the slack is nearly free at w_s = 1e-3).
+  EXPECT_GT(fixture(r.summary, "path").max_error, 0.9 * fixture(r.summary, "path").limit);
+}
+
+TEST(PortAndPath, HardLinearCarriesTheTipAlongThePathWithinThePreferredRegion) {
+  const RunRecord r = run("port_and_path_hard_linear.json");
+  expect_traverses(r);
+  const FixtureSummary& path = fixture(r.summary, "path");
+  // Hard (w_s = 1e3): the tip stays at the preferred region's edge, up to the linearisation
+  // error of the cycles where the joint-step bound is active (docs/experiments.md).
+  EXPECT_LT(path.max_error, 0.15 * path.limit);
+}
+
+TEST(PortAndPath, NonlinearFormsTraverseWithinTheExactRegion) {
+  SKIP_WITHOUT_SQP();
+  for (const char* config :
+       {"port_and_path_soft_nonlinear.json", "port_and_path_hard_nonlinear.json"}) {
+    SCOPED_TRACE(config);
+    const RunRecord r = run(config);
+    expect_traverses(r);
+    for (const FixtureSummary& f : r.summary.fixtures) EXPECT_LE(f.max_error, f.limit + kTolerance);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Figures 6 and 7: a gradually increasing force normal to the path
+
+TEST(NormalForce, SoftObjectiveStaysNearZeroUntilTheErrorReachesTheEdgeThenRises) {
+  const RunRecord r = run("port_and_path_normal_force_soft_linear.json");
+  EXPECT_EQ(r.summary.failures, 0);
+  EXPECT_EQ(r.summary.hard_violations, 0);
+  const auto objective = r.col("hand_objective");
+  const auto error = r.col("path_error");
+  const FixtureSummary& path = fixture(r.summary, "path");
+  // Where the handle follows the user: the objective is round-off (< 1e-15 m^2, against
+  // (1e-5 m)^2 = 1e-10 m^2 for a handle that does not move at all at 1 N).
+  int in_preferred = 0, in_safety = 0;
+  for (std::size_t k = 0; k + 1 < error.size(); ++k) {
+    if (error[k + 1] < path.preferred) {
+      ++in_preferred;
+      EXPECT_LT(objective[k], 1e-15) << "row " << k;
+    } else if (error[k + 1] < 0.9 * path.limit) {
+      ++in_safety;
+      EXPECT_LT(objective[k], 1e-15) << "row " << k << ": w_s = 1e-3 offers no resistance";
+    }
+  }
+  EXPECT_GT(in_preferred, 100);
+  EXPECT_GT(in_safety, 100);
+  // The error grows with the force up to the outer bound and never past it (Figure 7).
+  EXPECT_GT(error.back(), path.limit);
+  EXPECT_LE(path.max_error, path.enforced + kTolerance);
+  // Then the handle is held: the objective is that of a handle barely moving (Figure 6).
+  const double dx = 0.01 * 2.0 * 1e-3;  // force_gain * F * period at the end of the ramp
+  EXPECT_GT(objective.back(), 0.5 * dx * dx);
+}
+
+TEST(NormalForce, HardObjectiveRisesWithTheSlightestErrorBeyondThePreferredRegion) {
+  const RunRecord hard = run("port_and_path_normal_force_hard_linear.json");
+  const RunRecord soft = run("port_and_path_normal_force_soft_linear.json");
+  EXPECT_EQ(hard.summary.failures, 0);
+  EXPECT_EQ(hard.summary.hard_violations, 0);
+  const auto objective = hard.col("hand_objective");
+  const auto error = hard.col("path_error");
+  const auto soft_objective = soft.col("hand_objective");
+  const FixtureSummary& path = fixture(hard.summary, "path");
+  const auto port_error = hard.col("port_error");
+  // The first cycle the hard fixture resists (objective > 1e-12 m^2, 1% of a blocked handle's
+  // (1e-5 m)^2 at 1 N): an error is at its preferred region's edge there, and the soft
+  // assembly, at the same force, still follows the user; from then on the objective rises.
+  std::size_t first = 0;
+  while (first < objective.size() && !(objective[first] > 1e-12)) ++first;
+  ASSERT_LT(first + 200, objective.size());
+  const double worst_error = std::max(error[first + 1], port_error[first + 1]);
+  EXPECT_GE(worst_error, 0.95 * path.preferred) << "row " << first;
+  EXPECT_LT(soft_objective[first], 1e-15);
+  EXPECT_GT(objective[first + 200], 2.0 * objective[first]);
+  // The error stays at the preferred region's edge (the slack costs w_s^2 = 1e6 per m^2).
+  EXPECT_LE(path.max_error, path.preferred * kPolygon16 + kTolerance);
+  EXPECT_LT(path.max_error, 0.15 * path.limit);
+}
+
+TEST(NormalForce, NonlinearFormNeverLeavesTheExactRegion) {
+  SKIP_WITHOUT_SQP();
+  for (const char* config : {"port_and_path_normal_force_soft_nonlinear.json",
+                             "port_and_path_normal_force_hard_nonlinear.json"}) {
+    SCOPED_TRACE(config);
+    const RunRecord r = run(config);
+    EXPECT_EQ(r.summary.hard_violations, 0);
+    for (const FixtureSummary& f : r.summary.fixtures) EXPECT_LE(f.max_error, f.limit + kTolerance);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Figure 5: linear approximation against the nonlinear constraint
+
+TEST(PlanarJoint3, LinearFormLeavesTheBallByAtMostTheCircumscriptionError) {
+  const RunRecord r = run("planar_6link_point_linear.json");
+  EXPECT_EQ(r.summary.failures, 0);
+  EXPECT_EQ(r.summary.hard_violations, 0);
+  const FixtureSummary& f = fixture(r.summary, "joint3_on_point");
+  // A cube of 6 faces about the 5 mm ball; in the arm's plane its section is a square whose
+  // corner is r sqrt(2) from the centre. The arm is dragged into that corner.
+  EXPECT_GT(f.max_error, 1.3 * f.limit);
+  EXPECT_LE(f.max_error, f.limit * std::sqrt(2.0) + kTolerance);
+  EXPECT_LE(f.max_error, f.enforced + kTolerance);
+}
+
+TEST(PlanarJoint3, LinearFormMovesTheJointsMoreThanTheNonlinearOne) {
+  SKIP_WITHOUT_SQP();
+  const RunRecord lin = run("planar_6link_point_linear.json");
+  const RunRecord non = run("planar_6link_point_nonlinear.json");
+  EXPECT_LE(fixture(non.summary, "joint3_on_point").max_error,
+            fixture(non.summary, "joint3_on_point").limit + kTolerance);
+  auto travel = [](const RunRecord& r) {
+    double sum = 0.0;
+    for (int j = 1; j <= 6; ++j) {
+      const auto q = r.col("q_joint" + std::to_string(j));
+      for (std::size_t k = 1; k < q.size(); ++k) sum += std::abs(q[k] - q[k - 1]);
+    }
+    return sum;
+  };
+  EXPECT_GT(travel(lin), travel(non));
+}
+
+// ---------------------------------------------------------------------------------------------
+// The runner itself
+
+TEST(Runner, TheLoopAllocatesNothing) {
+  Runner runner(load_assembly(kConfigs / "port_and_path_soft_linear.json"), registry(), 0.05);
+  runner.run();  // warm up (first-cycle global searches)
+  vfkit::testing::AllocationScope scope;
+  runner.run();
+  EXPECT_EQ(scope.allocations(), 0u);
+}
+
+TEST(Runner, TrueErrorMatchesTheLinearisedPredictionToSecondOrder) {
+  // The error the controller predicts on the linearisation after dq and the error measured on
+  // the true kinematics at the next cycle agree to O(|dq|^2): far below the robot's 10 um.
+  const RunRecord r = run("port_and_path_soft_linear.json", 1.0);
+  const auto predicted = r.col("path_error_linearised");
+  const auto measured = r.col("path_error");
+  double worst = 0.0;
+  for (std::size_t k = 0; k + 1 < measured.size(); ++k)
+    worst = std::max(worst, std::abs(predicted[k] - measured[k + 1]));
+  EXPECT_LT(worst, 1e-6);
+  EXPECT_GT(fixture(r.summary, "path").max_error, 1e-4) << "the check saw real motion";
+}
+
+TEST(Runner, CommandWritesTraceAndSummary) {
+  const std::filesystem::path out = std::filesystem::temp_directory_path() / "vfkit_run_cli";
+  std::filesystem::remove_all(out);
+  const std::string cmd = std::string(VFKIT_EXECUTABLE) + " run " +
+                          (kConfigs / "examples" / "stay_on_point.json").string() + " --out " +
+                          out.string() + " --duration 0.2 --quiet";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::ifstream csv(out / "trace.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("time,q_stage_x,", 0), 0u) << header;
+  int lines = 0;
+  for (std::string line; std::getline(csv, line);) ++lines;
+  EXPECT_EQ(lines, 200);
+  const Json summary = read_json_file(out / "summary.json");
+  for (const char* key :
+       {"cycles", "failures", "hard_violations", "solve_time_us", "fixtures", "files"})
+    EXPECT_TRUE(summary.contains(key)) << key;
+  EXPECT_EQ(summary["cycles"], 200);
+  EXPECT_TRUE(summary["solve_time_us"].contains("p99"));
+}
+
+}  // namespace
+}  // namespace vfkit
