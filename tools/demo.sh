@@ -1,10 +1,34 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds, and runs the paper's experiment on the default fixture
-# assembly (configs/port_and_path.json, or the file given).
+# assembly (configs/port_and_path.json, or the file given): the closed loop with its scripted
+# user (`vfkit run`), then the figures (tools/plot_run.py) and the summary's key numbers.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 "$root/tools/build.sh"
 config=${1:-$root/configs/port_and_path.json}
 out=${VFKIT_DEMO_OUT:-$root/build/demo}
-"$root/build/bin/vfkit" validate "$config"
-"$root/build/bin/vfkit" step "$config"
+vfkit="$root/build/bin/vfkit"
+"$vfkit" validate "$config"
+status=0
+"$vfkit" run "$config" --out "$out" || status=$?
+# Debian's python3 has matplotlib (python3-matplotlib, tools/install_deps.sh).
+python=/usr/bin/python3
+[ -x "$python" ] || python=python3
+"$python" "$root/tools/plot_run.py" trajectories "$out" -o "$out/trajectories.png"
+"$python" - "$out/summary.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+t = s["solve_time_us"]
+print(f"\n{s['assembly']}: {s['scenario']['description']}")
+print(f"  cycles {s['cycles']} ({s['simulated_time_s']:.3f} s at {s['period_s'] * 1e3:g} ms), "
+      f"failures {s['failures']}, hard violations {s['hard_violations']}")
+print(f"  solve time (us): median {t['median']:.1f}, p99 {t['p99']:.1f}, max {t['max']:.1f} "
+      f"({s['solver']})")
+for f in s["fixtures"]:
+    r = f["regions"]
+    print(f"  {f['name']:>6} ({f['primitive']}, {f['form']}{', soft' if f['soft'] else ''}): "
+          f"max error {f['max_error'] * 1e3:.4f} mm; preferred {r['preferred'] * 1e3:g} mm, "
+          f"limit {r['limit'] * 1e3:g} mm, enforced {r['enforced'] * 1e3:.4f} mm")
+print(f"  figure: {sys.argv[1].rsplit('/', 1)[0]}/trajectories.png")
+PY
+exit $status
