@@ -77,3 +77,10 @@ add_test(NAME sdk_test
                  ${PROJECT_BINARY_DIR} ${vfkit_sdk_test_python})
 set_tests_properties(sdk_test PROPERTIES LABELS "sdk" TIMEOUT 600 RUN_SERIAL TRUE)
 # ---- end of SDK and Python bindings ------------------------------------------------------------
+
+
+# ---- experiments (issue 6, `vfkit run`): the paper's findings on closed-loop traces ----------
+vfkit_core_test(run_test LINK vfkit_test_support
+  DEPENDS vfkit steady_hand planar_nlink follow_curve port follow_input stay_on_point qp sqp)
+set_tests_properties(run_test PROPERTIES LABELS "experiment")
+# ---- end of experiments ------------------------------------------------------------------------
