@@ -182,3 +182,31 @@ def test_benchmark_solves_the_controllers_problem():
     assert qp["max_diff_from_controller"] < 1e-9
     with pytest.raises(vfkit.InputError, match="no_such_solver"):
         c.benchmark(["no_such_solver"], solves=1)
+
+
+def test_run_scenario_matches_vfkit_run(tmp_path):
+    doc = json.loads(ARM.read_text())
+    doc["scenario"] = {"duration": 0.05,
+                       "force": {"profile": "ramp", "from": [0, 0, 0, 0, 0, 0],
+                                 "to": [3.0, -2.0, 0, 0, 0, 0], "start": 0.0, "end": 0.03}}
+    path = tmp_path / "arm_run.json"
+    path.write_text(json.dumps(doc))
+    py = vfkit.run_scenario(str(path))
+    out = tmp_path / "run"
+    done = subprocess.run([VFKIT, "run", str(path), "--out", str(out), "--quiet"],
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert py["summary"]["cycles"] == summary["cycles"] == 50
+    assert py["summary"]["hard_violations"] == summary["hard_violations"]
+    lines = (out / "trace.csv").read_text().splitlines()
+    header = lines[0].split(",")
+    rows = [line.split(",") for line in lines[1:]]
+    assert len(rows) == 50 == len(py["status"])
+    for name in ("time", "q_joint1", "q_joint2", "q_joint3", "objective"):
+        cli = np.array([float(r[header.index(name)]) for r in rows])
+        assert_close(py["trace"][name], cli, 1e-12 * max(1.0, np.abs(cli).max()))
+    assert py["status"] == [r[header.index("status")] for r in rows]
+    assert py["q"].shape == (3,)
+    with pytest.raises(vfkit.InputError, match="scenario"):
+        vfkit.run_scenario(str(ARM))  # no scenario entry

@@ -80,6 +80,19 @@ step "out-of-tree example docs/examples/stay_inside_cylinder"
 configure_build_test stay_inside_cylinder "$src/docs/examples/stay_inside_cylinder"
 check_loads stay_inside_cylinder primitive "$work/build_stay_inside_cylinder/lib/vfkit/plugins" \
             "$src/tests/sdk/cylinder_fixture.json"
+step "vfkit run and vfkit bench with the out-of-tree primitive"
+export VFKIT_PLUGIN_PATH="$work/build_stay_inside_cylinder/lib/vfkit/plugins"
+"$vfkit" run "$src/tests/sdk/cylinder_fixture.json" --out "$work/run" --quiet > "$work/run.log" 2>&1 ||
+  { cat "$work/run.log"; fail "vfkit run with stay_inside_cylinder"; }
+python3 - "$work/run/summary.json" <<'PY' || fail "vfkit run summary"
+import json, sys
+s = json.load(open(sys.argv[1]))
+assert s["cycles"] == 50 and s["failures"] == 0 and s["hard_violations"] == 0, s
+assert [f["primitive"] for f in s["fixtures"]] == ["stay_inside_cylinder"], s["fixtures"]
+PY
+"$vfkit" bench "$src/tests/sdk/cylinder_fixture.json" --solvers qp --hyperplanes 8 --cycles 20 \
+  > "$work/bench.log" 2>&1 || { cat "$work/bench.log"; fail "vfkit bench with stay_inside_cylinder"; }
+unset VFKIT_PLUGIN_PATH
 
 for kind in primitive solver robot; do
   name="my_new_$kind"

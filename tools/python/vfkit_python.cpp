@@ -19,6 +19,7 @@
 #include <vfkit/errors.h>
 #include <vfkit/plugin.h>
 #include <vfkit/plugin_registry.h>
+#include <vfkit/runner.h>
 
 namespace py = pybind11;
 
@@ -284,6 +285,26 @@ py::dict benchmark(PyController& self, const std::optional<std::vector<std::stri
   return out;
 }
 
+// `vfkit run`: the assembly's scenario through vfkit::Runner; every trace column as a numpy
+// array, the statuses, and the summary (the same object as `vfkit run --json`'s summary).
+py::dict run_scenario(const Assembly& assembly, const RegistryPtr& registry, double duration) {
+  Runner runner(assembly, *registry, duration);
+  const Trace& trace = runner.run();
+  py::dict columns;
+  for (const std::string& name : trace.columns()) {
+    const std::vector<double> v = trace.values(name);
+    columns[py::str(name)] = py::array_t<double>(static_cast<py::ssize_t>(v.size()), v.data());
+  }
+  py::list status;
+  for (int k = 0; k < trace.rows(); ++k) status.append(to_string(trace.status(k)));
+  py::dict out;
+  out["trace"] = columns;
+  out["status"] = status;
+  out["summary"] = from_json(runner.summary().to_json());
+  out["q"] = VectorX(runner.configuration());
+  return out;
+}
+
 py::list plugin_list(const PluginRegistry& registry) {
   py::list out;
   for (const PluginInfo& info : registry.plugins()) out.append(from_json(info.to_json()));
@@ -396,6 +417,18 @@ PYBIND11_MODULE(vfkit, m) {
       py::arg("source"), py::arg("base_dir") = fs::path("."), py::arg("label") = "<dict>",
       "Reads a fixture assembly from a file path, or checks one given as a dict (relative "
       "paths resolve against base_dir; messages name it `label`). Raises InputError.");
+
+  m.def(
+      "run_scenario",
+      [](const py::object& source, const RegistryPtr& registry, double duration) {
+        const Assembly a = py::isinstance<Assembly>(source) ? source.cast<Assembly>()
+                                                            : load(source, fs::path("."), "<dict>");
+        return run_scenario(a, registry ? registry : make_registry({}), duration);
+      },
+      py::arg("assembly"), py::arg("registry") = nullptr, py::arg("duration") = 0.0,
+      "Runs the assembly's `scenario` (the simulated user of `vfkit run`; duration > 0 "
+      "overrides its duration). Returns {trace: {column: numpy array}, status: [...], "
+      "summary: {...}, q: final configuration}. Raises InputError.");
 
   py::class_<PyController>(m, "Controller",
                            "The controller of one fixture assembly (Steps 1-4 of the paper).")
