@@ -368,6 +368,9 @@ double Controller::Impl::check_solution(int& culprit) const noexcept {
   const int n = dof;
   double worst = 0.0;
   culprit = -1;
+  // A non-finite x passes every comparison below (NaN compares false): reject it first, or an
+  // assembly without constraints would command NaN.
+  if (!x.allFinite()) return std::numeric_limits<double>::infinity();
   for (int j = 0; j < problem.shape.n(); ++j) {
     worst = std::max({worst, problem.lb[j] - x[j], x[j] - problem.ub[j]});
   }
