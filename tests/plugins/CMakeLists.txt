@@ -23,3 +23,10 @@ foreach(copy a b)
     LIBRARY_OUTPUT_DIRECTORY "${VFKIT_PLUGIN_OUTPUT_DIR}")
 endforeach()
 unset(VFKIT_PLUGIN_OUTPUT_DIR)
+
+# Fail-safe test doubles: a robot with a NaN Jacobian past a chosen q, a solver that returns
+# any status (or a wrong x) on demand.
+set(VFKIT_PLUGIN_OUTPUT_DIR "${PROJECT_BINARY_DIR}/test_plugins/good")
+vfkit_add_plugin(nan_arm KIND robot SOURCES nan_arm.cpp NO_INSTALL)
+vfkit_add_plugin(scripted_solver KIND solver SOURCES scripted_solver.cpp NO_INSTALL)
+unset(VFKIT_PLUGIN_OUTPUT_DIR)
