@@ -31,3 +31,12 @@ vfkit_core_test(plugin_registry_test LINK ${CMAKE_DL_LIBS}
 vfkit_core_test(cli_test LINK nlohmann_json::nlohmann_json DEPENDS vfkit)
 vfkit_core_test(controller_test LINK vfkit_test_support
   DEPENDS planar_nlink stay_on_point follow_input qp)
+vfkit_core_test(failsafe_test
+  DEPENDS planar_nlink stay_on_point follow_input qp lsi sqp nan_arm scripted_solver)
+vfkit_core_test(failsafe_property_test
+  DEPENDS planar_nlink steady_hand stay_on_point stay_above_plane follow_input qp lsi sqp)
+set_tests_properties(failsafe_property_test PROPERTIES LABELS "core;property")
+vfkit_core_test(numerical_robustness_test
+  DEPENDS planar_nlink steady_hand stay_on_point follow_input qp lsi sqp)
+vfkit_core_test(hostile_files_test
+  DEPENDS vfkit planar_nlink stay_on_point stay_above_plane follow_input qp)
