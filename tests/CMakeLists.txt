@@ -77,3 +77,6 @@ add_test(NAME sdk_test
                  ${PROJECT_BINARY_DIR} ${vfkit_sdk_test_python})
 set_tests_properties(sdk_test PROPERTIES LABELS "sdk" TIMEOUT 600 RUN_SERIAL TRUE)
 # ---- end of SDK and Python bindings ------------------------------------------------------------
+if(VFKIT_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
