@@ -8,15 +8,15 @@
 //
 // The sequence of cycles is the fixture's own scenario: the user's wrench from its force
 // profile (vfkit::parse_scenario) and q += dq, recorded once under the benchmarked solver
-// and form, then replayed in a loop (the first replay cycle after the wrap-around is the only
-// jump; one in `cycles`). Every iteration times one step() with the wall clock (the manual
-// time Google Benchmark reports) and with the thread's CPU clock, and keeps both per
-// iteration, so the counters give the median and p99 of both over the run:
+// and form, then replayed in order; at the end of the recording a fresh controller starts
+// again from the first state (untimed), so no cycle sees a jump. Every iteration times one step()
+// with the wall clock (the manual time Google Benchmark reports) and with the thread's CPU clock,
+// and keeps both per iteration, so the counters give the median and p99 of both over the run:
 //   median_us, p99_us          wall time of step()                 (what a 1 kHz loop sees)
 //   cpu_median_us, cpu_p99_us  thread CPU time of step()           (excludes preemption:
 //                                                                    prefer it on a loaded box)
 //   solve_median_us            the solver's own clock, SolveInfo::solve_time_us
-//   failures                   cycles whose status was not ok
+//   failure_rate, rate_<status>  fraction of the timed steps whose status was not ok
 // Plugins are found on the default search path (build/lib/vfkit/plugins beside the core
 // library) and in VFKIT_PLUGIN_PATH; the fixtures in VFKIT_SOURCE_DIR/configs.
 
@@ -26,6 +26,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -87,20 +88,24 @@ void cycle(benchmark::State& state, const char* file, const char* solver, int hy
     }
   }
 
-  Controller controller(assembly, registry());
-  VectorX dq(controller.dof());
-  controller.step(qs.front(), wrenches.front(), dq);  // first cycle: lazy warm-up
+  // The controller carries state from cycle to cycle (the solver's warm start, curve
+  // tracking), so the replay never jumps from the last recorded state back to the first: at
+  // the end of the sequence a fresh controller starts again (outside the timed region).
+  auto controller = std::make_unique<Controller>(assembly, registry());
+  VectorX dq(controller->dof());
+  controller->step(qs.front(), wrenches.front(), dq);  // first cycle: lazy warm-up
   std::vector<double> wall, cpu, solve;
   constexpr std::size_t kKeep = 1 << 20;
   wall.reserve(kKeep);
   cpu.reserve(kKeep);
   solve.reserve(kKeep);
   std::size_t k = 1 % qs.size();
-  long failures = 0;
+  long failures = 0, steps = 0;
+  long by_status[7] = {};
   for (auto _ : state) {
     const double c0 = thread_cpu_us();
     const auto t0 = std::chrono::steady_clock::now();
-    const CycleResult r = controller.step(qs[k], wrenches[k], dq);
+    const CycleResult r = controller->step(qs[k], wrenches[k], dq);
     const auto t1 = std::chrono::steady_clock::now();
     const double c1 = thread_cpu_us();
     benchmark::DoNotOptimize(dq.data());
@@ -112,14 +117,26 @@ void cycle(benchmark::State& state, const char* file, const char* solver, int hy
       solve.push_back(r.solve.solve_time_us);
     }
     failures += r.status != CycleStatus::ok;
-    if (++k == qs.size()) k = 0;
+    ++by_status[static_cast<int>(r.status)];
+    ++steps;
+    if (++k == qs.size()) {
+      controller = std::make_unique<Controller>(assembly, registry());
+      controller->step(qs.front(), wrenches.front(), dq);
+      k = 1 % qs.size();
+    }
   }
   state.counters["median_us"] = percentile(wall, 0.5);
   state.counters["p99_us"] = percentile(wall, 0.99);
   state.counters["cpu_median_us"] = percentile(cpu, 0.5);
   state.counters["cpu_p99_us"] = percentile(cpu, 0.99);
   state.counters["solve_median_us"] = percentile(solve, 0.5);
-  state.counters["failures"] = static_cast<double>(failures);
+  // Fraction of the timed steps whose status was not ok, and of each failing status.
+  state.counters["failure_rate"] = static_cast<double>(failures) / static_cast<double>(steps);
+  for (int s = 1; s < 7; ++s) {
+    if (by_status[s] == 0) continue;
+    state.counters[std::string("rate_") + to_string(static_cast<CycleStatus>(s))] =
+        static_cast<double>(by_status[s]) / static_cast<double>(steps);
+  }
   state.counters["cycles"] = static_cast<double>(qs.size());
 }
 
