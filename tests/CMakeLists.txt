@@ -93,3 +93,6 @@ vfkit_core_test(run_test LINK vfkit_test_support
   DEPENDS vfkit steady_hand planar_nlink follow_curve port follow_input stay_on_point qp sqp)
 set_tests_properties(run_test PROPERTIES LABELS "experiment")
 # ---- end of experiments ------------------------------------------------------------------------
+if(VFKIT_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
