@@ -384,7 +384,7 @@ double Controller::Impl::check_solution(int& culprit) const noexcept {
         excess = std::max(excess, problem.A.row(r).dot(x) - problem.ubA[r]);
       }
     } else {
-      const Jacobian& J = states[i < states.size() ? static_cast<std::size_t>(f.frame) : 0].J_base;
+      const Jacobian& J = states[static_cast<std::size_t>(f.frame)].J_base;
       Vector6 dx;
       dx.noalias() = J * x.head(n);
       ErrorValue value;
