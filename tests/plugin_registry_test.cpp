@@ -41,7 +41,8 @@ TEST(PluginRegistry, FindsAPluginAndItsDescriptor) {
 
 TEST(PluginRegistry, EachBrokenLibraryIsReportedByFileAndSkipped) {
   PluginRegistry registry({kPlugins / "broken", kPlugins / "good"});
-  EXPECT_EQ(registry.plugins().size(), 1u);
+  // Only the good folder's plugins are listed.
+  EXPECT_EQ(registry.plugins().size(), PluginRegistry({kPlugins / "good"}).plugins().size());
   EXPECT_TRUE(
       any_problem_contains(registry, "libtest_wrong_abi.so",
                            "built for plugin ABI version 999, this vfkit uses ABI version " +
