@@ -16,7 +16,7 @@ using vfkit::Vector3;
 using vfkit::Vector6;
 namespace vt = vfkit::testing;
 
-Json as_json(const Vector3& v) { return Json::array({v.x(), v.y(), v.z()}); }
+using vfkit::testing::as_json;
 
 class StayAbovePlaneTest : public ::testing::Test {
  protected:

@@ -21,6 +21,9 @@
 
 namespace vfkit::testing {
 
+/// A vector as a JSON array [x, y, z], for building plugin parameters in tests.
+inline Json as_json(const Vector3& v) { return param_detail::to_json(v); }
+
 /// A vector with independent N(0, scale^2) entries.
 inline Vector3 random_vector(std::mt19937& rng, double scale) {
   std::normal_distribution<double> n(0.0, scale);
