@@ -84,6 +84,56 @@ TEST(QpDump, BadDumpsArePathQualified) {
   EXPECT_EQ(error_of(d).rfind("Q: unknown key", 0), 0u);
 }
 
+// Found by fuzz_qp_dump (tests/fuzz): an empty problem read H's largest entry, a null
+// dereference.
+TEST(QpDump, EmptyProblemIsRead) {
+  const Problem p = problem_from_json(
+      Json::parse(R"({"n":0,"m":0,"H":[],"g":[],"A":[],"lbA":[],"ubA":[],"lb":[],"ub":[]})"));
+  EXPECT_EQ(p.shape.n(), 0);
+  EXPECT_EQ(p.shape.m_linear, 0);
+}
+
+// A few bytes claiming n = m = 10000 are refused before anything is sized from them (the
+// problem would have taken 1.6 GB).
+TEST(QpDump, SizesAreCheckedAgainstTheArraysBeforeAllocating) {
+  Json d = problem_to_json(small_problem());
+  d["n"] = 10000;
+  d["m"] = 10000;
+  d.erase("n_dq");
+  d.erase("slacks");
+  EXPECT_EQ(error_of(d), "H: expected 10000 rows");
+  d["H"] = Json::array();
+  for (int i = 0; i < 10000; ++i) d["H"].push_back(Json::array());
+  EXPECT_EQ(error_of(d), "H[0]: expected a row of 10000 numbers");
+}
+
+// Declared slacks must have the structure solvers exploit (problem.h).
+TEST(QpDump, DeclaredSlacksMustKeepTheirStructure) {
+  const Json good = problem_to_json(small_problem());
+  const std::string rule =
+      "slacks[0]: slack variable 2 must have A = -1 in its row and 0 in every other, H[2][2] > 0 "
+      "and no other entry in its row and column of H";
+  Json d = good;
+  d["A"][0][2] = -2.0;
+  EXPECT_EQ(error_of(d), rule);
+  d = good;
+  d["H"][0][2] = 0.5;
+  d["H"][2][0] = 0.5;
+  EXPECT_EQ(error_of(d), rule);
+  d = good;
+  d["H"][2][2] = 0.0;
+  EXPECT_EQ(error_of(d), rule);
+  // Two slacks on one row.
+  ProblemShape shape{.n_dq = 1, .n_slack = 2, .m_linear = 1, .m_nonlinear = 0};
+  Problem two;
+  two.resize(shape);
+  two.H.diagonal() << 1, 1, 1;
+  two.A << 1, -1, -1;
+  two.slacks[0] = SlackLink{0, false};
+  two.slacks[1] = SlackLink{0, false};
+  EXPECT_EQ(error_of(problem_to_json(two)), "slacks[1]: row 0 is relaxed by two slacks");
+}
+
 TEST(Problem, ObjectiveAndViolationMatchTheirDefinitions) {
   const Problem p = small_problem();
   VectorX x(3);

@@ -1,6 +1,8 @@
 #include "vfkit/qp_dump.h"
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "vfkit/assembly.h"
 
@@ -71,6 +73,22 @@ void read_vector(const Json& dump, const char* key, int size, bool bound, double
   }
 }
 
+// Checks that `key` is an array of `rows` arrays of `cols` values before anything is sized
+// from n and m: a dump of a few bytes claiming n = 10000 must not allocate 800 MB.
+void check_matrix_shape(const Json& dump, const char* key, int rows, int cols) {
+  const Json& j = member(dump, key);
+  if (!j.is_array() || static_cast<int>(j.size()) != rows) {
+    throw InputError(key, "expected " + std::to_string(rows) + " rows");
+  }
+  for (int r = 0; r < rows; ++r) {
+    const Json& row = j[static_cast<std::size_t>(r)];
+    if (!row.is_array() || static_cast<int>(row.size()) != cols) {
+      throw InputError(std::string(key) + "[" + std::to_string(r) + "]",
+                       "expected a row of " + std::to_string(cols) + " numbers");
+    }
+  }
+}
+
 void read_matrix(const Json& dump, const char* key, int rows, int cols, MatrixX& out) {
   const Json& j = member(dump, key);
   if (!j.is_array() || static_cast<int>(j.size()) != rows) {
@@ -137,6 +155,8 @@ Problem problem_from_json(const Json& dump) {
     shape.n_dq = n_dq;
     shape.n_slack = n - n_dq;
   }
+  check_matrix_shape(dump, "H", n, n);
+  check_matrix_shape(dump, "A", m, n);
   p.resize(shape);
   read_matrix(dump, "H", n, n, p.H);
   read_vector(dump, "g", n, false, 0.0, p.g);
@@ -145,7 +165,7 @@ Problem problem_from_json(const Json& dump) {
   read_vector(dump, "ubA", m, true, kInfinity, p.ubA);
   read_vector(dump, "lb", n, true, -kInfinity, p.lb);
   read_vector(dump, "ub", n, true, kInfinity, p.ub);
-  const double scale = 1.0 + p.H.cwiseAbs().maxCoeff();
+  const double scale = 1.0 + (n > 0 ? p.H.cwiseAbs().maxCoeff() : 0.0);  // empty: no max
   for (int r = 0; r < n; ++r) {
     for (int c = r + 1; c < n; ++c) {
       if (std::abs(p.H(r, c) - p.H(c, r)) > 1e-9 * scale) {
@@ -178,6 +198,28 @@ Problem problem_from_json(const Json& dump) {
         throw InputError(path, "expected [row, false] with 0 <= row < m");
       }
       p.slacks[static_cast<std::size_t>(k)] = SlackLink{s[0].get<int>(), false};
+    }
+    // The structure solvers rely on (problem.h): slack k, variable j = n_dq + k, relaxes only
+    // its row with coefficient -1, has a positive diagonal entry of H and no coupling, and no
+    // two slacks share a row. A dump that breaks it would make a structure-exploiting solver
+    // answer a different problem.
+    std::vector<char> row_taken(static_cast<std::size_t>(m), 0);
+    for (int k = 0; k < shape.n_slack; ++k) {
+      const int j = shape.n_dq + k;
+      const int row = p.slacks[static_cast<std::size_t>(k)].row;
+      const std::string path = "slacks[" + std::to_string(k) + "]";
+      if (row_taken[static_cast<std::size_t>(row)]++) {
+        throw InputError(path, "row " + std::to_string(row) + " is relaxed by two slacks");
+      }
+      bool ok = p.A(row, j) == -1.0 && p.H(j, j) > 0.0;
+      for (int r = 0; r < m && ok; ++r) ok = r == row || p.A(r, j) == 0.0;
+      for (int i = 0; i < n && ok; ++i) ok = i == j || (p.H(i, j) == 0.0 && p.H(j, i) == 0.0);
+      if (!ok) {
+        throw InputError(path, "slack variable " + std::to_string(j) +
+                                   " must have A = -1 in its row and 0 in every other, H[" +
+                                   std::to_string(j) + "][" + std::to_string(j) +
+                                   "] > 0 and no other entry in its row and column of H");
+      }
     }
   }
   return p;
