@@ -123,8 +123,36 @@ class LsiSolver final : public Solver {
     // x = R^-1 (z + f) = L^-T (z + f).
     x = (-sigma / r_[n]) * r_.head(n) + f_;
     L_.triangularView<Eigen::Lower>().transpose().solveInPlace(x);
-    info.status = SolverStatus::optimal;
+    // NNLS can stop short of the LDP's optimum: its safeguard refuses a column that rounding
+    // made enter with a non-positive coefficient, and when no other column may enter it ends
+    // with that column's dual still positive. The x it gives then violates constraints (found
+    // by tests/fuzz/fuzz_qp_solver: infeasible by 23 at a scale of 10); never call it optimal.
+    info.status =
+        satisfies_constraints(p, x) ? SolverStatus::optimal : SolverStatus::numerical_error;
     return info;
+  }
+
+  // True if x satisfies every row and bound to 1e-9 relative to the data and x.
+  static bool satisfies_constraints(const Problem& p, const Eigen::Ref<const VectorX>& x) noexcept {
+    constexpr double kRelative = 1e-9;
+    const double x_norm = x.norm();
+    for (Eigen::Index k = 0; k < p.A.rows(); ++k) {
+      const double ax = p.A.row(k).dot(x);
+      const double tol = kRelative * (p.A.row(k).norm() * x_norm);
+      if (p.lbA[k] > -kInfinity && ax < p.lbA[k] - tol - kRelative * std::abs(p.lbA[k])) {
+        return false;
+      }
+      if (p.ubA[k] < kInfinity && ax > p.ubA[k] + tol + kRelative * std::abs(p.ubA[k])) {
+        return false;
+      }
+    }
+    for (Eigen::Index j = 0; j < x.size(); ++j) {
+      const double tol = kRelative * std::abs(x[j]);
+      if (p.lb[j] > -kInfinity && x[j] < p.lb[j] - tol - kRelative * std::abs(p.lb[j]))
+        return false;
+      if (p.ub[j] < kInfinity && x[j] > p.ub[j] + tol + kRelative * std::abs(p.ub[j])) return false;
+    }
+    return true;
   }
 
   SolveInfo& infeasible(SolveInfo& info) noexcept {
