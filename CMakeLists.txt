@@ -16,6 +16,7 @@ option(VFKIT_WERROR "Treat compiler warnings as errors" OFF)
 option(VFKIT_BUILD_TESTS "Build the test suite" ON)
 option(VFKIT_BUILD_BENCHMARKS "Build Google Benchmark programs" ON)
 option(VFKIT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VFKIT_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; ASan + UBSan)" OFF)
 
 include(GNUInstallDirs)
 # One layout for the build tree and the install prefix: bin/vfkit finds its plugins in
@@ -33,6 +34,20 @@ if(VFKIT_WERROR)
 endif()
 if(VFKIT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+  # GCC's -Wmaybe-uninitialized is unreliable under ASan (its instrumentation defeats the flow
+  # analysis): GCC 12 reports libstdc++'s own <regex> and <functional>, which -Werror turns
+  # into a failed build. The sanitizer itself checks what the warning guesses at.
+  add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+endif()
+if(VFKIT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "VFKIT_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Everything is instrumented for coverage and sanitized; only the fuzz programs link the
+  # libFuzzer main (tests/fuzz/CMakeLists.txt).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -65,4 +80,6 @@ endforeach()
 add_subdirectory(tools)
 if(VFKIT_BUILD_TESTS)
   add_subdirectory(tests)
+elseif(VFKIT_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -3,6 +3,7 @@ target_include_directories(vfkit_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(vfkit_test_support PUBLIC ${CMAKE_DL_LIBS})
 
 add_subdirectory(plugins)
+add_subdirectory(fuzz)
 
 # vfkit_core_test(<name> [LINK ...]): tests/<name>.cpp as a GoogleTest program run by ctest.
 function(vfkit_core_test name)

@@ -9,8 +9,9 @@ packages=(
   libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev
   liburdfdom-dev liborocos-kdl-dev coinor-libipopt-dev
   python3 python3-matplotlib python3-numpy python3-dev python3-pytest pybind11-dev
+  clang libclang-rt-14-dev  # tools/fuzz.sh: clang++ and libFuzzer's runtime
 )
-# Extra packages a caller needs (e.g. VFKIT_EXTRA_PACKAGES="clang" for the fuzzers).
+# Extra packages a caller needs (VFKIT_EXTRA_PACKAGES="pkg ...").
 if [[ -n "${VFKIT_EXTRA_PACKAGES:-}" ]]; then
   read -r -a extra <<<"${VFKIT_EXTRA_PACKAGES}"
   packages+=("${extra[@]}")
