@@ -45,6 +45,11 @@ vfkit_core_test(primitives_integration_test
   DEPENDS planar_nlink qp ipopt stay_on_point maintain_direction move_along_line rotate_around_line
           stay_above_plane follow_curve port follow_input)
 
+# Soak (issue 7): over 10^6 cycles of the port-and-path scenario (label `long`).
+vfkit_core_test(soak_test LINK vfkit_test_support DEPENDS steady_hand follow_curve port follow_input qp)
+target_include_directories(soak_test PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
+set_tests_properties(soak_test PROPERTIES LABELS "core;long" TIMEOUT 1200)
+
 # ---- SDK and Python bindings (issue 8) --------------------------------------------------------
 set(vfkit_sdk_test_python "")
 if(VFKIT_HAVE_PYTHON)
