@@ -192,6 +192,14 @@ TEST(HostileFiles, TruncatedEmptyNonUtf8AndDirectoryFilesNameTheFile) {
       write_file("nested.json", std::string(100000, '[') + std::string(100000, ']'));
   EXPECT_NE(load_error(nested), "");
   fs::remove(nested);
+
+  // A number beyond the range of a double is no syntax error to nlohmann (it throws
+  // out_of_range): found by fuzz_assembly, it escaped as a foreign exception.
+  std::string overflow = text;
+  overflow.replace(overflow.find("0.001"), 5, "1e400");
+  const fs::path huge = write_file("overflow.json", overflow);
+  EXPECT_EQ(load_error(huge), huge.string() + ": invalid JSON: number overflow parsing '1e400'");
+  fs::remove(huge);
   std::printf("[hostile] %d truncated files\n", tried);
 }
 

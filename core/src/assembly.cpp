@@ -268,6 +268,13 @@ Json read_json_file(const fs::path& file) {
     throw InputError(
         "", "invalid JSON at " + line_and_column(text, e.byte ? e.byte - 1 : 0) + ": " + detail)
         .in_file(name);
+  } catch (const Json::exception& e) {
+    // Not a syntax error but a value nlohmann cannot hold: a number beyond the range of a
+    // double (out_of_range.406, "number overflow parsing '1e400'"). Found by fuzz_assembly.
+    std::string what = e.what();
+    const std::size_t bracket = what.find("] ");
+    if (bracket != std::string::npos) what = what.substr(bracket + 2);
+    throw InputError("", "invalid JSON: " + what).in_file(name);
   }
 }
 
