@@ -88,6 +88,7 @@ TEST(ParamSchema, MessagesNameThePathTheRuleAndTheValue) {
   EXPECT_EQ(message_of({{"radus", 1}}),
             "radus: unknown key (known: radius, hyperplanes, enabled, direction, gains, joints, "
             "file)");
+  EXPECT_EQ(message_of({{"", 1}}).rfind("\"\": unknown key (known: radius, ", 0), 0u);
   EXPECT_EQ(message_of(Json::array()), "expected an object of parameters, got []");
 }
 

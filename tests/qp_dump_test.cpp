@@ -82,6 +82,9 @@ TEST(QpDump, BadDumpsArePathQualified) {
   d = good;
   d["Q"] = 1;
   EXPECT_EQ(error_of(d).rfind("Q: unknown key", 0), 0u);
+  d = good;
+  d[""] = 1;  // found by fuzz_qp_dump: the message had no path
+  EXPECT_EQ(error_of(d).rfind("\"\": unknown key", 0), 0u);
 }
 
 // Found by fuzz_qp_dump (tests/fuzz): an empty problem read H's largest entry, a null

@@ -239,7 +239,9 @@ void check_keys(const Json& object, const std::vector<ParamInfo>& infos) {
     if (!known) {
       std::string list;
       for (const ParamInfo& info : infos) list += (list.empty() ? "" : ", ") + info.name;
-      throw InputError(it.key(), "unknown key (known: " + (list.empty() ? "none" : list) + ")");
+      // An empty key still needs a visible path: `""` (found by fuzz_qp_dump).
+      throw InputError(it.key().empty() ? std::string("\"\"") : it.key(),
+                       "unknown key (known: " + (list.empty() ? "none" : list) + ")");
     }
   }
 }

@@ -139,7 +139,8 @@ Problem problem_from_json(const Json& dump) {
     bool ok = false;
     for (const char* k : known) ok = ok || it.key() == k;
     if (!ok) {
-      throw InputError(it.key(),
+      // An empty key still needs a visible path: `""` (found by fuzz_qp_dump).
+      throw InputError(it.key().empty() ? std::string("\"\"") : it.key(),
                        "unknown key (known: n, m, n_dq, H, g, A, lbA, ubA, lb, ub, slacks)");
     }
   }
