@@ -81,7 +81,7 @@ struct Controller::Impl final : NonlinearConstraints {
   VectorX x;  // [dq; s], kept between cycles as the warm start
   VectorX q0;
   VectorX q_lower, q_upper, step;
-  MatrixX scratch;  // rows x dof: a block's rows mapped to joint space
+  Jacobian task_joint;  // 6 x dof: a task-space metric times a frame Jacobian
   Eigen::Matrix<double, 3, Eigen::Dynamic> error_joint;  // de/ddx * J (dim x dof)
   UserCommand user;
 
@@ -229,7 +229,6 @@ void Controller::Impl::build(const PluginRegistry& registry) {
 void Controller::Impl::size_problem() {
   ProblemShape shape;
   shape.n_dq = dof;
-  int max_rows = 1;
   for (Fixture& f : fixtures) {
     if (f.constrained) {
       if (f.linear) {
@@ -242,7 +241,6 @@ void Controller::Impl::size_problem() {
     }
     f.first_slack = shape.n_slack;
     shape.n_slack += f.slacks;
-    max_rows = std::max<int>(max_rows, static_cast<int>(f.objective.rows.rows()));
   }
   problem.resize(shape);
   problem.nonlinear = shape.m_nonlinear > 0 ? this : nullptr;
@@ -252,8 +250,22 @@ void Controller::Impl::size_problem() {
           SlackLink{f.first_row + k, !f.linear};
     }
   }
+  // The structure that does not depend on q: slack columns, slack costs and bounds, the open
+  // lower side of every row. assemble() rewrites only the dq columns.
+  problem.lbA.setConstant(-kInfinity);
+  for (const Fixture& f : fixtures) {
+    if (!f.soft) continue;
+    const double h = 2.0 * f.constraint.slack_weight * f.constraint.slack_weight;
+    for (int k = 0; k < f.slacks; ++k) {
+      const int v = dof + f.first_slack + k;
+      problem.H(v, v) = h;
+      problem.lb[v] = 0.0;
+      problem.ub[v] = f.level_limit - f.level_preferred;
+      if (f.linear) problem.A(f.first_row + k, v) = -1.0;
+    }
+  }
   x = VectorX::Zero(shape.n());
-  scratch.setZero(max_rows, dof);
+  task_joint.setZero(6, dof);
   error_joint.setZero(3, dof);
 }
 
@@ -275,44 +287,44 @@ Controller::~Controller() = default;
 // The cycle
 
 void Controller::Impl::assemble(const Eigen::Ref<const VectorX>& q) noexcept {
+  // Only the dq columns change from cycle to cycle: size_problem() wrote the slack entries of
+  // H, A and the bounds once. All products below have a fixed inner size (6 task coordinates,
+  // at most 3 error coordinates) and are forced coefficient-based: for a 7-DoF robot Eigen's
+  // blocked GEMM path costs more in set-up than the arithmetic.
   const int n = dof;
-  const double lambda = assembly.regularization;
-  problem.H.setZero();
-  problem.g.setZero();
-  problem.H.topLeftCorner(n, n).diagonal().setConstant(2.0 * lambda);
+  auto H = problem.H.topLeftCorner(n, n);
+  auto g = problem.g.head(n);
+  H.setZero();
+  H.diagonal().setConstant(2.0 * assembly.regularization);
+  g.setZero();
 
   for (Fixture& f : fixtures) {
     const Jacobian& J = states[static_cast<std::size_t>(f.frame)].J_base;
-    const Eigen::Index rows = f.objective.rows.rows();
-    if (rows > 0 && f.weight > 0.0) {
+    if (f.objective.rows.rows() > 0 && f.weight > 0.0) {
       f.primitive->objective(f.objective);
-      auto M = scratch.topRows(rows);
-      M.noalias() = f.objective.rows * J;
-      problem.H.topLeftCorner(n, n).noalias() += (2.0 * f.weight) * M.transpose() * M;
-      problem.g.head(n).noalias() -= (2.0 * f.weight) * M.transpose() * f.objective.target;
-    }
-    if (f.soft) {
-      const double h = 2.0 * f.constraint.slack_weight * f.constraint.slack_weight;
-      for (int k = 0; k < f.slacks; ++k) {
-        const int v = n + f.first_slack + k;
-        problem.H(v, v) = h;
-        problem.lb[v] = 0.0;
-        problem.ub[v] = f.level_limit - f.level_preferred;
-      }
+      // w ||C J dq - t||^2 = dq' J'(w C'C)J dq - 2 (w C't)'J dq + const: a 6x6 task-space
+      // metric, then one n x 6 x n product.
+      Eigen::Matrix<double, 6, 6> metric;
+      metric.noalias() =
+          (2.0 * f.weight) * f.objective.rows.transpose().lazyProduct(f.objective.rows);
+      Vector6 pull;
+      pull.noalias() =
+          (2.0 * f.weight) * f.objective.rows.transpose().lazyProduct(f.objective.target);
+      task_joint.noalias() = metric.lazyProduct(J);
+      H.noalias() += J.transpose().lazyProduct(task_joint);
+      g.noalias() -= J.transpose().lazyProduct(pull);
     }
     if (f.constrained && f.linear) {
       ErrorValue value;
       f.primitive->error(Vector6::Zero(), value);
-      error_joint.topRows(f.dim).noalias() = value.de_ddx.topRows(f.dim) * J;
+      auto error_rows = error_joint.topRows(f.dim);
+      error_rows.noalias() = value.de_ddx.topRows(f.dim).lazyProduct(J);
+      const auto normals = f.normals.leftCols(f.dim);
+      problem.A.block(f.first_row, 0, f.rows, n).noalias() = normals.lazyProduct(error_rows);
       const double bound = f.soft ? f.level_preferred : f.level_limit;
-      for (int k = 0; k < f.rows; ++k) {
-        const int r = f.first_row + k;
-        const auto normal = f.normals.row(k).head(f.dim);
-        problem.A.row(r).head(n).noalias() = normal * error_joint.topRows(f.dim);
-        if (f.soft) problem.A(r, n + f.first_slack + k) = -1.0;
-        problem.ubA[r] = bound - normal.dot(value.e.head(f.dim));
-        problem.lbA[r] = -kInfinity;
-      }
+      problem.ubA.segment(f.first_row, f.rows).noalias() =
+          -normals.lazyProduct(value.e.head(f.dim));
+      problem.ubA.segment(f.first_row, f.rows).array() += bound;
     }
   }
 
@@ -491,8 +503,8 @@ CycleResult Controller::Impl::cycle(const Eigen::Ref<const VectorX>& q,
 
   // Step 3: problem (4); Step 4: solve it.
   assemble(q);
-  if (!problem.H.allFinite() || !problem.g.allFinite() || !problem.A.allFinite() ||
-      !problem.ubA.allFinite()) {
+  if (!problem.H.topLeftCorner(dof, dof).allFinite() || !problem.g.head(dof).allFinite() ||
+      !problem.A.leftCols(dof).allFinite() || !problem.ubA.allFinite()) {
     result.status = CycleStatus::primitive_error;
     result.reason = "the assembled problem has a non-finite value";
     return result;
