@@ -49,6 +49,30 @@ void invert_lower(const Eigen::Ref<const MatrixX>& L, Eigen::Ref<MatrixX> X,
   X.topRightCorner(h, r).setZero();
 }
 
+// Below this size the Cholesky factorisation is written out: Eigen's LLT calls an
+// out-of-line matrix-vector product per column, which costs more than the arithmetic.
+constexpr int kSmallCholesky = 24;
+
+// In-place lower Cholesky factor of the lower triangle of A (left-looking, column by column).
+// False if a pivot is not positive.
+bool small_cholesky(Eigen::Ref<MatrixX> A) noexcept {
+  const Eigen::Index n = A.rows();
+  for (Eigen::Index c = 0; c < n; ++c) {
+    double* col = &A(0, c);
+    for (Eigen::Index k = 0; k < c; ++k) {
+      const double* ck = &A(0, k);
+      const double f = ck[c];
+      for (Eigen::Index r = c; r < n; ++r) col[r] -= f * ck[r];
+    }
+    if (!(col[c] > 0.0)) return false;
+    const double pivot = std::sqrt(col[c]);
+    const double inv = 1.0 / pivot;
+    col[c] = pivot;
+    for (Eigen::Index r = c + 1; r < n; ++r) col[r] *= inv;
+  }
+  return true;
+}
+
 }  // namespace
 
 void DualActiveSet::configure(int n, int m) {
@@ -81,6 +105,7 @@ void DualActiveSet::configure(int n, int m) {
   J_ = MatrixX::Zero(n, n);
   R_ = MatrixX::Zero(n, n);
   scratch_ = MatrixX::Zero(n, n);
+  inv_diag_ = VectorX::Zero(n);
   gd_ = VectorX::Zero(n);
   xd_ = VectorX::Zero(n);
   x_ = VectorX::Zero(n);
@@ -168,7 +193,8 @@ bool DualActiveSet::analyse(const Problem& p) noexcept {
     const int j = sep_list_[s];
     if (sep_row_[j] >= 0) scale[sep_row_[j]] += A(sep_row_[j], j) * A(sep_row_[j], j);
   }
-  for (int k = 0; k < m_; ++k) scale[k] = scale[k] > 0.0 ? 1.0 / std::sqrt(scale[k]) : 0.0;
+  // 1/sqrt over the whole vector (vectorised), then empty rows back to 0.
+  scale = (scale.array() > 0.0).select(scale.array().sqrt().inverse(), 0.0);
   for (int i = 0; i < nd_; ++i) Ad_.col(i).head(m_) = A.col(dense_idx_[i]).cwiseProduct(scale);
   for (int s = 0; s < n_sep_; ++s) {
     const int j = sep_list_[s];
@@ -213,15 +239,20 @@ bool DualActiveSet::factorise(const Problem& p) noexcept {
       for (int r = c; r < nd_; ++r) Ld(r, c) = p.H(dense_idx_[r], dense_idx_[c]);
   }
   double hmax = Ld.diagonal().cwiseAbs().maxCoeff();
-  Eigen::Ref<MatrixX> Lr(Ld);
-  Eigen::LLT<Eigen::Ref<MatrixX>> llt(Lr);
-  if (llt.info() != Eigen::Success) return false;
+  if (nd_ <= kSmallCholesky) {
+    if (!small_cholesky(Ld)) return false;
+  } else {
+    Eigen::Ref<MatrixX> Lr(Ld);
+    Eigen::LLT<Eigen::Ref<MatrixX>> llt(Lr);
+    if (llt.info() != Eigen::Success) return false;
+  }
   // Strict convexity, relative to the scale of H: the smallest pivot must not be rounding noise.
   const double pmin = Ld.diagonal().minCoeff();
   if (!(pmin * pmin > 1e2 * kEps * hmax)) return false;
   for (int i = 0; i < nd_; ++i) gd_[i] = p.g[dense_idx_[i]];
+  inv_diag_.head(nd_) = Ld.diagonal().cwiseInverse();
   implicit_ = nd_ > opt_.explicit_inverse_max;
-  if (!implicit_) invert_lower(Ld, scratch_.topLeftCorner(nd_, nd_), R_.topLeftCorner(nd_, nd_));
+  inverse_ready_ = false;  // formed by cold_start() only if the hot start does not settle it
   return true;
 }
 
@@ -245,7 +276,12 @@ void DualActiveSet::cold_start(const Problem& p) noexcept {
       xd_.head(nd_) = -d_.head(nd_);
       L.transpose().solveInPlace(xd_.head(nd_));
     } else {
-      // J = L^-T (L^-1 was computed by factorise()).
+      // J = L^-T.
+      if (!inverse_ready_) {
+        invert_lower(L_.topLeftCorner(nd_, nd_), scratch_.topLeftCorner(nd_, nd_),
+                     R_.topLeftCorner(nd_, nd_));
+        inverse_ready_ = true;
+      }
       Jd = scratch_.topLeftCorner(nd_, nd_).transpose();
       // Unconstrained minimiser: x = -H^-1 g = -J J' g.
       d_.head(nd_).noalias() = Jd.triangularView<Eigen::Upper>().transpose() * gd_.head(nd_);
@@ -474,90 +510,98 @@ DualActiveSet::Outcome DualActiveSet::force_add(int id, bool equality) noexcept 
   return Outcome::ok;
 }
 
-// The Goldfarb-Idnani iteration from a dual-feasible working set.
-DualActiveSet::Outcome DualActiveSet::iterate() noexcept {
+// The most violated constraint at the current point, in normalised units (-1: none). On the
+// first pass of a solve the separable variables outside the working space are checked too:
+// they sit at their own minimisers -g_j / h_j and never move while outside.
+int DualActiveSet::most_violated(bool first_pass) noexcept {
   const int m2 = 2 * m_;
   const double tol = opt_.tolerance;
   const Problem& p = *problem_;
-  bool first_pass = true;
-  for (;;) {
-    // Most violated constraint, in normalised units.
-    if (nd_ > 0) {
-      auto rv = row_value_.head(m_);
-      rv = Ad_.col(0).head(m_) * xd_[0];
-      for (int i = 1; i < nd_; ++i) rv += Ad_.col(i).head(m_) * xd_[i];
-    } else {
-      row_value_.head(m_).setZero();
-    }
-    for (int s = 0; s < n_sep_; ++s) {
-      const int j = sep_list_[s];
-      if (sep_row_[j] >= 0) row_value_[sep_row_[j]] += sep_coef_[j] * x_[j];
-    }
-    // Score = violation - tolerance * (|b| + ||x||); the largest positive score enters.
-    // Rows are scored as whole vectors (skipped and equality rows have infinite scan bounds);
-    // an active row can only come out on top through rounding beyond the tolerance, and then
-    // the rows are scanned again one by one, excluding active ones.
-    const double xn = x_norm();
-    const double txn = tol * xn;
-    int best_id = -1;
-    double best = 0.0;
-    if (m_ > 0) {
-      auto rv = row_value_.head(m_);
-      auto vlo = viol_lo_.head(m_);
-      auto vhi = viol_hi_.head(m_);
-      vlo = (lbs_.head(m_) - rv) - tls_.head(m_);
-      vhi = (rv - ubs_.head(m_)) - tus_.head(m_);
-      Eigen::Index klo = 0, khi = 0;
-      const double mlo = vlo.maxCoeff(&klo) - txn;
-      const double mhi = vhi.maxCoeff(&khi) - txn;
-      const int id = mlo >= mhi ? 2 * static_cast<int>(klo) : 2 * static_cast<int>(khi) + 1;
-      const double score = std::max(mlo, mhi);
-      if (score > 0.0 && !is_active_[id]) {
-        best = score;
-        best_id = id;
-      } else if (score > 0.0) {
-        for (int k = 0; k < m_; ++k) {
-          if (vlo[k] - txn > best && !is_active_[2 * k]) {
-            best = vlo[k] - txn;
-            best_id = 2 * k;
-          }
-          if (vhi[k] - txn > best && !is_active_[2 * k + 1]) {
-            best = vhi[k] - txn;
-            best_id = 2 * k + 1;
-          }
+  // Most violated constraint, in normalised units.
+  if (nd_ > 0) {
+    auto rv = row_value_.head(m_);
+    rv = Ad_.col(0).head(m_) * xd_[0];
+    for (int i = 1; i < nd_; ++i) rv += Ad_.col(i).head(m_) * xd_[i];
+  } else {
+    row_value_.head(m_).setZero();
+  }
+  for (int s = 0; s < n_sep_; ++s) {
+    const int j = sep_list_[s];
+    if (sep_row_[j] >= 0) row_value_[sep_row_[j]] += sep_coef_[j] * x_[j];
+  }
+  // Score = violation - tolerance * (|b| + ||x||); the largest positive score enters.
+  // Rows are scored as whole vectors (skipped and equality rows have infinite scan bounds);
+  // an active row can only come out on top through rounding beyond the tolerance, and then
+  // the rows are scanned again one by one, excluding active ones.
+  const double xn = x_norm();
+  const double txn = tol * xn;
+  int best_id = -1;
+  double best = 0.0;
+  if (m_ > 0) {
+    auto rv = row_value_.head(m_);
+    auto vlo = viol_lo_.head(m_);
+    auto vhi = viol_hi_.head(m_);
+    vlo = (lbs_.head(m_) - rv) - tls_.head(m_);
+    vhi = (rv - ubs_.head(m_)) - tus_.head(m_);
+    Eigen::Index klo = 0, khi = 0;
+    const double mlo = vlo.maxCoeff(&klo) - txn;
+    const double mhi = vhi.maxCoeff(&khi) - txn;
+    const int id = mlo >= mhi ? 2 * static_cast<int>(klo) : 2 * static_cast<int>(khi) + 1;
+    const double score = std::max(mlo, mhi);
+    if (score > 0.0 && !is_active_[id]) {
+      best = score;
+      best_id = id;
+    } else if (score > 0.0) {
+      for (int k = 0; k < m_; ++k) {
+        if (vlo[k] - txn > best && !is_active_[2 * k]) {
+          best = vlo[k] - txn;
+          best_id = 2 * k;
+        }
+        if (vhi[k] - txn > best && !is_active_[2 * k + 1]) {
+          best = vhi[k] - txn;
+          best_id = 2 * k + 1;
         }
       }
     }
-    // Bounds of dense and working variables; a separable variable outside the working space
-    // sits at its own minimiser -g_j / h_j and never moves, so it is checked on the first pass.
-    auto check_bound = [&](int j, double v) {
-      if (bound_kind_[j] != kNormal) return;
-      const double lo = p.lb[j], hi = p.ub[j];
-      const int id = m2 + 2 * j;
-      const double slo = (lo - v) - tol * std::abs(lo) - txn;
-      const double shi = (v - hi) - tol * std::abs(hi) - txn;
-      if (slo > best && !is_active_[id]) {
-        best = slo;
-        best_id = id;
-      } else if (shi > best && !is_active_[id + 1]) {
-        best = shi;
-        best_id = id + 1;
-      }
-    };
-    for (int i = 0; i < nd_; ++i) check_bound(dense_idx_[i], xd_[i]);
-    if (first_pass) {
-      n_pending_ = 0;
-      for (int i = 0; i < n_sep_; ++i) {
-        const int j = sep_list_[i];
-        if (wmap_[j] < 0 && (x_[j] < p.lb[j] || x_[j] > p.ub[j])) pending_[n_pending_++] = j;
-        check_bound(j, x_[j]);
-      }
-      first_pass = false;
-    } else {
-      for (int w = nd_; w < neff_; ++w) check_bound(wvar_[w], x_[wvar_[w]]);
-      for (int i = 0; i < n_pending_; ++i)
-        if (wmap_[pending_[i]] < 0) check_bound(pending_[i], x_[pending_[i]]);
+  }
+  // Bounds of dense and working variables; a separable variable outside the working space
+  // sits at its own minimiser -g_j / h_j and never moves, so it is checked on the first pass.
+  auto check_bound = [&](int j, double v) {
+    if (bound_kind_[j] != kNormal) return;
+    const double lo = p.lb[j], hi = p.ub[j];
+    const int id = m2 + 2 * j;
+    const double slo = (lo - v) - tol * std::abs(lo) - txn;
+    const double shi = (v - hi) - tol * std::abs(hi) - txn;
+    if (slo > best && !is_active_[id]) {
+      best = slo;
+      best_id = id;
+    } else if (shi > best && !is_active_[id + 1]) {
+      best = shi;
+      best_id = id + 1;
     }
+  };
+  for (int i = 0; i < nd_; ++i) check_bound(dense_idx_[i], xd_[i]);
+  if (first_pass) {
+    n_pending_ = 0;
+    for (int i = 0; i < n_sep_; ++i) {
+      const int j = sep_list_[i];
+      if (wmap_[j] < 0 && (x_[j] < p.lb[j] || x_[j] > p.ub[j])) pending_[n_pending_++] = j;
+      check_bound(j, x_[j]);
+    }
+  } else {
+    for (int w = nd_; w < neff_; ++w) check_bound(wvar_[w], x_[wvar_[w]]);
+    for (int i = 0; i < n_pending_; ++i)
+      if (wmap_[pending_[i]] < 0) check_bound(pending_[i], x_[pending_[i]]);
+  }
+  return best_id;
+}
+
+// The Goldfarb-Idnani iteration from a dual-feasible working set.
+DualActiveSet::Outcome DualActiveSet::iterate() noexcept {
+  bool first_pass = true;
+  for (;;) {
+    const int best_id = most_violated(first_pass);
+    first_pass = false;
     if (best_id < 0) return Outcome::ok;
 
     const int id = best_id;
@@ -600,6 +644,157 @@ DualActiveSet::Outcome DualActiveSet::iterate() noexcept {
       s = value(id) - b;
     }
   }
+}
+
+// v = Leff^-1 n for constraint `id`, in working coordinates: Leff = diag(L, sqrt(h_j)) is the
+// Cholesky factor of H restricted to the working space. The constraint's separable variables
+// must be in the working space already. Returns false for a zero normal.
+bool DualActiveSet::working_normal(int id, Eigen::Ref<VectorX> v) noexcept {
+  const int m2 = 2 * m_;
+  v.head(neff_).setZero();
+  if (id < m2) {
+    const int k = id >> 1;
+    for (int i = 0; i < nd_; ++i) v[i] = Ad_(k, i);
+    for (int j = row_sep_first_[k]; j >= 0; j = sep_next_[j]) v[wmap_[j]] = sep_coef_[j];
+  } else {
+    const int j = (id - m2) >> 1;
+    v[dense_pos_[j] >= 0 ? dense_pos_[j] : wmap_[j]] = 1.0;
+  }
+  // Forward substitution with L (column-oriented: L is column-major), inlined at these sizes.
+  for (int c = 0; c < nd_; ++c) {
+    const double vc = v[c] *= inv_diag_[c];
+    if (vc != 0.0)
+      for (int r = c + 1; r < nd_; ++r) v[r] -= L_(r, c) * vc;
+  }
+  for (int w = nd_; w < neff_; ++w) v[w] /= std::sqrt(sep_h_[wvar_[w]]);
+  if (id & 1) v.head(neff_) = -v.head(neff_);
+  return v.head(neff_).squaredNorm() > 0.0;
+}
+
+// Hot start: takes the previous optimal active set W (and every equality) as it stands and
+// solves the equality-constrained problem
+//     min 0.5 x'Hx + g'x  s.t.  n_i'x = b_i (i in W)
+// through the Cholesky factor: with V = Leff^-1 N and y = Leff^-1 g, the multipliers solve
+// (V'V) u = b + V'y and x = Leff^-T (V u - y). If every inequality multiplier is non-negative
+// and no constraint is violated, x satisfies the KKT conditions of the whole problem, so it is
+// the optimum (strict convexity makes it unique): no working-set update, no J = L^-T, no
+// rotations. Otherwise (the active set changed, or W is linearly dependent) the state is left
+// for cold_start() and false returned.
+bool DualActiveSet::hot_start(const Problem& p) noexcept {
+  const int m2 = 2 * m_;
+  clear_working_set();
+  for (int w = 0; w < nd_; ++w) wvar_[w] = dense_idx_[w];
+  // The working set: equalities first (as the cold path adds them), then W, deduplicated and
+  // filtered like the warm path; the separable variables they involve join the working space.
+  auto admit = [&](int id, bool equality) {
+    if (is_active_[id] || q_ >= n_) return;
+    if (id < m2) {
+      for (int j = row_sep_first_[id >> 1]; j >= 0; j = sep_next_[j]) {
+        if (wmap_[j] < 0) {
+          wmap_[j] = neff_;
+          wvar_[neff_++] = j;
+        }
+      }
+    } else {
+      const int j = (id - m2) >> 1;
+      if (dense_pos_[j] < 0 && wmap_[j] < 0) {
+        wmap_[j] = neff_;
+        wvar_[neff_++] = j;
+      }
+    }
+    act_id_[q_] = id;
+    act_eq_[q_] = equality ? 1 : 0;
+    is_active_[id] = 1;
+    ++q_;
+  };
+  for (int k = 0; k < m_; ++k)
+    if (row_kind_[k] == kEquality) admit(2 * k, true);
+  for (int j = 0; j < n_; ++j)
+    if (bound_kind_[j] == kEquality) admit(m2 + 2 * j, true);
+  for (int w = 0; w < warm_count_; ++w) {
+    const int id = warm_ids_[w];
+    if (id < m2) {
+      const int k = id >> 1;
+      if (row_kind_[k] != kNormal) continue;
+      if ((id & 1) ? !(ubn_[k] < kInf) : !(lbn_[k] > -kInf)) continue;
+    } else {
+      const int j = (id - m2) >> 1;
+      if (bound_kind_[j] != kNormal) continue;
+      if ((id & 1) ? !is_upper_finite(p.ub[j]) : !is_lower_finite(p.lb[j])) continue;
+    }
+    admit(id, false);
+  }
+  if (q_ > neff_) return false;  // more constraints than coordinates: dependent
+
+  // V (in J_'s first q columns), the Gram matrix G = V'V (in R_, lower triangle) and its
+  // Cholesky factor in place, with the dependence test of compute_directions(): a normal whose
+  // component outside the span of the previous ones is below kDependence of its length.
+  auto G = R_.topLeftCorner(q_, q_);
+  for (int i = 0; i < q_; ++i) {
+    auto vi = J_.col(i).head(neff_);
+    if (!working_normal(act_id_[i], J_.col(i))) return false;
+    for (int k = 0; k <= i; ++k) G(i, k) = J_.col(k).head(neff_).dot(vi);
+  }
+  for (int c = 0; c < q_; ++c) {
+    double pivot = G(c, c);
+    for (int k = 0; k < c; ++k) pivot -= G(c, k) * G(c, k);
+    if (!(pivot > kDependence * kDependence * G(c, c))) return false;
+    const double lcc = std::sqrt(pivot);
+    G(c, c) = lcc;
+    for (int r = c + 1; r < q_; ++r) {
+      double v = G(r, c);
+      for (int k = 0; k < c; ++k) v -= G(r, k) * G(c, k);
+      G(r, c) = v / lcc;
+    }
+  }
+
+  // y = Leff^-1 g over the working coordinates (in z_), then u = G^-1 (b + V'y).
+  auto y = z_.head(neff_);
+  for (int i = 0; i < nd_; ++i) y[i] = gd_[i];
+  for (int w = nd_; w < neff_; ++w) y[w] = p.g[wvar_[w]];
+  for (int c = 0; c < nd_; ++c) {
+    const double yc = y[c] *= inv_diag_[c];
+    if (yc != 0.0)
+      for (int r = c + 1; r < nd_; ++r) y[r] -= L_(r, c) * yc;
+  }
+  for (int w = nd_; w < neff_; ++w) y[w] /= std::sqrt(sep_h_[wvar_[w]]);
+  auto u = u_.head(q_);
+  for (int i = 0; i < q_; ++i) u[i] = rhs(act_id_[i]) + J_.col(i).head(neff_).dot(y);
+  for (int c = 0; c < q_; ++c) {  // G = C C': forward, then backward substitution
+    u[c] /= G(c, c);
+    for (int r = c + 1; r < q_; ++r) u[r] -= G(r, c) * u[c];
+  }
+  for (int c = q_ - 1; c >= 0; --c) {
+    for (int r = c + 1; r < q_; ++r) u[c] -= G(r, c) * u[r];
+    u[c] /= G(c, c);
+  }
+  // Dual feasibility, with the warm path's allowance for rounding at degenerate vertices.
+  const double umax = q_ > 0 ? u.cwiseAbs().maxCoeff() : 0.0;
+  for (int i = 0; i < q_; ++i) {
+    if (act_eq_[i] || u[i] >= 0.0) continue;
+    if (u[i] < -1e3 * kEps * umax) return false;
+    u[i] = 0.0;
+  }
+
+  // x = Leff^-T (V u - y): the working coordinates; the separable variables outside the
+  // working space sit at their own minimisers.
+  auto w = d_.head(neff_);
+  w = -y;
+  for (int i = 0; i < q_; ++i) w += u[i] * J_.col(i).head(neff_);
+  for (int r = nd_ - 1; r >= 0; --r) {
+    double v = w[r];
+    for (int k = r + 1; k < nd_; ++k) v -= L_(k, r) * w[k];
+    w[r] = v * inv_diag_[r];
+  }
+  if (nd_ > 0) xd_.head(nd_) = w.head(nd_);
+  for (int s = 0; s < n_sep_; ++s) {
+    const int j = sep_list_[s];
+    x_[j] = -p.g[j] / sep_h_[j];
+  }
+  for (int i = nd_; i < neff_; ++i) x_[wvar_[i]] = w[i] / std::sqrt(sep_h_[wvar_[i]]);
+
+  // Primal feasibility: the cold path's own test, so the two paths accept the same points.
+  return most_violated(true) < 0;
 }
 
 void DualActiveSet::scatter_x(Eigen::Ref<VectorX> x) const noexcept {
@@ -655,9 +850,20 @@ SolveInfo DualActiveSet::solve(const Problem& p, Eigen::Ref<VectorX> x) noexcept
     neff_ = nd_;
     return finish(SolverStatus::numerical_error);
   }
+  const int m2 = 2 * m_;
+  hot_used_ = false;
+  if (opt_.warm_start && warm_count_ > 0 && hot_start(p)) {
+    hot_used_ = warm_used_ = true;
+    scatter_x(x);
+    info.kkt_residual = stationarity(p, x);
+    if (!x.allFinite()) {
+      warm_count_ = 0;
+      return finish(SolverStatus::numerical_error);
+    }
+    return finish(SolverStatus::optimal);  // the active set (warm_ids_) is unchanged
+  }
   cold_start(p);
 
-  const int m2 = 2 * m_;
   auto add_equalities = [&]() -> Outcome {
     for (int k = 0; k < m_; ++k) {
       if (row_kind_[k] != kEquality) continue;

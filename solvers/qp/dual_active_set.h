@@ -14,8 +14,11 @@
 ///    the slacks of soft fixtures) are kept out of the factorisation. They enter the working
 ///    space only when a constraint involving them becomes active, so a soft problem with 7 dq,
 ///    32 slacks and 3 active rows works in 10 dimensions, not 39;
-///  - the previous call's active set is re-added first (warm start), with a cold fallback if
-///    the multipliers it yields are not dual feasible.
+///  - warm start in two stages: first the previous call's active set is tried as it stands (a
+///    "hot start": one equality-constrained solve through the Cholesky factor, accepted when its
+///    multipliers are non-negative and every constraint holds, which is then the optimum); if
+///    that fails, the set is re-added to the Goldfarb-Idnani working set as equalities, with a
+///    cold fallback if the multipliers it yields are not dual feasible.
 ///
 /// configure() allocates everything; solve() allocates nothing.
 
@@ -51,6 +54,8 @@ class DualActiveSet {
   int last_working_dimension() const noexcept { return neff_; }
   int last_dense_dimension() const noexcept { return nd_; }
   bool last_warm_started() const noexcept { return warm_used_; }
+  /// The last solve was settled by the hot start (the previous active set was optimal).
+  bool last_hot_started() const noexcept { return hot_used_; }
 
  private:
   enum class Outcome { ok, infeasible, max_iterations, numerical_error };
@@ -60,6 +65,8 @@ class DualActiveSet {
   bool analyse(const Problem& p) noexcept;
   bool factorise(const Problem& p) noexcept;
   void cold_start(const Problem& p) noexcept;
+  bool hot_start(const Problem& p) noexcept;
+  bool working_normal(int id, Eigen::Ref<VectorX> v) noexcept;
   void clear_working_set() noexcept;
 
   // Constraint ids: rows 2k (lower side, normal +a) and 2k+1 (upper side, normal -a);
@@ -75,6 +82,7 @@ class DualActiveSet {
   void rotate_columns(int i, double c, double s) noexcept;
   Outcome force_add(int id, bool equality) noexcept;
   Outcome iterate() noexcept;
+  int most_violated(bool first_pass) noexcept;
   double x_norm() const noexcept;
   void scatter_x(Eigen::Ref<VectorX> x) const noexcept;
   double stationarity(const Problem& p, const Eigen::Ref<const VectorX>& x) noexcept;
@@ -113,12 +121,13 @@ class DualActiveSet {
   VectorX tls_, tus_;             // m: tolerance * |bound|
 
   // Factorisation and GI state.
-  MatrixX L_;        // n x n: Cholesky factor of H_DD (lower)
-  MatrixX J_;        // n x n: J = L^-T Q over the working coordinates
-  MatrixX R_;        // n x n: upper triangular
-  MatrixX scratch_;  // n x n: L^-1 of the dense block
-  VectorX gd_, xd_;  // dense gradient and iterate (nd)
-  VectorX x_;        // n: iterate in original indexing (separable entries live here)
+  MatrixX L_;         // n x n: Cholesky factor of H_DD (lower)
+  MatrixX J_;         // n x n: J = L^-T Q over the working coordinates
+  MatrixX R_;         // n x n: upper triangular
+  MatrixX scratch_;   // n x n: L^-1 of the dense block
+  VectorX inv_diag_;  // nd: 1 / L(i, i), so substitutions multiply
+  VectorX gd_, xd_;   // dense gradient and iterate (nd)
+  VectorX x_;         // n: iterate in original indexing (separable entries live here)
   VectorX d_, z_, r_, u_, grad_;
   int neff_ = 0;           // working dimension
   std::vector<int> wmap_;  // n: working coordinate of a separable variable (-1: not in)
@@ -129,12 +138,14 @@ class DualActiveSet {
   std::vector<char> is_active_;  // 2m + 2n
   double ztn_ = 0.0;
   bool dependent_ = false;
-  bool implicit_ = false;  // J_ holds Q and L^-T is applied on the fly
+  bool implicit_ = false;       // J_ holds Q and L^-T is applied on the fly
+  bool inverse_ready_ = false;  // scratch_ holds L^-1 for this solve
 
   // Warm start.
   std::vector<int> warm_ids_;
   int warm_count_ = 0;
   bool warm_used_ = false;
+  bool hot_used_ = false;
 };
 
 }  // namespace vfkit::qp

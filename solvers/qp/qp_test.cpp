@@ -1,4 +1,5 @@
 #include <cmath>
+#include <functional>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -143,6 +144,82 @@ TEST(Qp, WarmStartGivesColdAnswersWithFewerIterations) {
     cold_iterations += ic.iterations;
   }
   EXPECT_LT(warm_iterations, cold_iterations);
+}
+
+// The hot start accepts the previous active set only when it is optimal for the new problem:
+// over slowly varying sequences it settles most cycles, and every answer is the cold one and
+// passes an independent KKT certificate. A jump in the problem changes the active set: the
+// hot start must refuse it and the fallback still give the cold answer.
+TEST(DualActiveSet, HotStartSettlesSlowSequencesWithTheColdAnswers) {
+  struct Case {
+    const char* name;
+    std::function<Problem(double)> make;
+  };
+  const std::vector<Case> cases = {
+      {"hard N=16", [](double ph) { return make_hard_one_frame(16, 5u, ph); }},
+      {"soft N=16", [](double ph) { return make_soft_two_frame(16, 6u, ph); }},
+      {"soft N=16 dump",
+       [](double ph) { return conformance::without_slack_links(make_soft_two_frame(16, 6u, ph)); }},
+      {"100-DoF chain (implicit J)",
+       [](double ph) { return conformance::make_chain(100, 32, 7u, ph); }},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const Problem first = c.make(0.0);
+    qp::DualActiveSet hot, cold({.warm_start = false});
+    hot.configure(first.shape.n(), first.shape.m_linear);
+    cold.configure(first.shape.n(), first.shape.m_linear);
+    VectorX xh = VectorX::Zero(first.shape.n()), xc = xh;
+    int hot_cycles = 0;
+    const int cycles = 200;
+    for (int cycle = 0; cycle < cycles; ++cycle) {
+      // A jump at cycle 100 moves the optimum to another vertex.
+      const Problem p = c.make(1e-3 * cycle + (cycle >= 100 ? 1.0 : 0.0));
+      const SolveInfo ih = hot.solve(p, xh);
+      ASSERT_EQ(ih.status, SolverStatus::optimal) << "cycle " << cycle;
+      ASSERT_EQ(cold.solve(p, xc).status, SolverStatus::optimal) << "cycle " << cycle;
+      if (cycle == 100) {
+        EXPECT_FALSE(hot.last_hot_started()) << "the jump changed the active set";
+      }
+      hot_cycles += hot.last_hot_started() ? 1 : 0;
+      ASSERT_LE((xh - xc).lpNorm<Eigen::Infinity>(), 1e-10 * (1.0 + xc.lpNorm<Eigen::Infinity>()))
+          << "cycle " << cycle;
+      const conformance::KktReport kkt = conformance::kkt_certificate(p, xh);
+      ASSERT_LE(kkt.primal, 1e-9) << "cycle " << cycle;
+      ASSERT_LE(kkt.gap, 1e-9) << "cycle " << cycle;
+      if (hot.last_hot_started()) {
+        EXPECT_EQ(ih.iterations, 0);
+      }
+    }
+    EXPECT_GT(hot_cycles, cycles / 2);
+  }
+}
+
+// min ||x - t||^2 s.t. x_0 <= 1, x_1 <= 1, in closed form: x = min(t, 1). The previous active
+// set {x_0 <= 1} stops being optimal in the two ways a hot start must detect: its multiplier
+// turns negative (t_0 < 1: the row must leave), or another row becomes violated (t_1 > 1).
+TEST(DualActiveSet, HotStartRefusesAChangedActiveSet) {
+  Problem p;
+  p.resize(ProblemShape{.n_dq = 2, .n_slack = 0, .m_linear = 2, .m_nonlinear = 0});
+  p.H = 2.0 * MatrixX::Identity(2, 2);
+  p.A = MatrixX::Identity(2, 2);
+  p.ubA << 1.0, 1.0;
+  qp::DualActiveSet s;
+  s.configure(2, 2);
+  VectorX x = VectorX::Zero(2);
+  auto solve_for = [&](double t0, double t1) {
+    p.g << -2.0 * t0, -2.0 * t1;
+    EXPECT_EQ(s.solve(p, x).status, SolverStatus::optimal);
+    EXPECT_NEAR(x[0], std::min(t0, 1.0), 1e-15);
+    EXPECT_NEAR(x[1], std::min(t1, 1.0), 1e-15);
+    return s.last_hot_started();
+  };
+  EXPECT_FALSE(solve_for(2.0, 0.0));  // first solve: nothing to start from
+  EXPECT_TRUE(solve_for(3.0, 0.5));   // same active set, new point
+  EXPECT_FALSE(solve_for(0.5, 0.0));  // x_0's multiplier would be negative
+  EXPECT_FALSE(solve_for(2.0, 0.0));  // empty set -> {x_0}: a violation
+  EXPECT_FALSE(solve_for(2.0, 2.0));  // {x_0} -> {x_0, x_1}: x_1 violated
+  EXPECT_TRUE(solve_for(4.0, 3.0));
 }
 
 TEST(DualActiveSet, KeepsSlacksOutOfTheFactorisation) {
