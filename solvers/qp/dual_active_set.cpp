@@ -230,6 +230,7 @@ bool DualActiveSet::analyse(const Problem& p) noexcept {
 }
 
 bool DualActiveSet::factorise(const Problem& p) noexcept {
+  jscale_ = 0.0;
   if (nd_ == 0) return true;
   auto Ld = L_.topLeftCorner(nd_, nd_);
   if (dense_prefix_) {
@@ -251,6 +252,7 @@ bool DualActiveSet::factorise(const Problem& p) noexcept {
   if (!(pmin * pmin > 1e2 * kEps * hmax)) return false;
   for (int i = 0; i < nd_; ++i) gd_[i] = p.g[dense_idx_[i]];
   inv_diag_.head(nd_) = Ld.diagonal().cwiseInverse();
+  jscale_ = inv_diag_.head(nd_).maxCoeff();
   implicit_ = nd_ > opt_.explicit_inverse_max;
   inverse_ready_ = false;  // formed by cold_start() only if the hot start does not settle it
   return true;
@@ -388,7 +390,10 @@ void DualActiveSet::compute_directions(int id) noexcept {
   const int nfree = neff_ - q_;
   const double d2 = nfree > 0 ? d_.segment(q_, nfree).norm() : 0.0;
   const double dn = d_.head(neff_).norm();
-  dependent_ = !(d2 > kDependence * dn);
+  // Rounding in d = J'n is relative to the size of J (up to 1/min L_ii: an ill-conditioned H,
+  // e.g. a joint that moves no task and has only the regularisation), not to |d|: a d2 at that
+  // noise level is no direction, and stepping along it produced a zero or negative z'n.
+  dependent_ = !(d2 > kDependence * std::max(dn, jscale_));
   if (nfree > 0) {
     auto z = z_.head(neff_);
     z = J_.col(q_).head(neff_) * d_[q_];
@@ -408,6 +413,8 @@ void DualActiveSet::compute_directions(int id) noexcept {
     R_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().solveInPlace(r_.head(q_));
   }
   ztn_ = normal_dot_z(id);
+  // z'n = |d2|^2 > 0 in exact arithmetic; a non-positive value is rounding: no primal step.
+  if (!dependent_ && !(ztn_ > 0.0)) dependent_ = true;
 }
 
 double DualActiveSet::normal_dot_z(int id) const noexcept {

@@ -121,13 +121,14 @@ class DualActiveSet {
   VectorX tls_, tus_;             // m: tolerance * |bound|
 
   // Factorisation and GI state.
-  MatrixX L_;         // n x n: Cholesky factor of H_DD (lower)
-  MatrixX J_;         // n x n: J = L^-T Q over the working coordinates
-  MatrixX R_;         // n x n: upper triangular
-  MatrixX scratch_;   // n x n: L^-1 of the dense block
-  VectorX inv_diag_;  // nd: 1 / L(i, i), so substitutions multiply
-  VectorX gd_, xd_;   // dense gradient and iterate (nd)
-  VectorX x_;         // n: iterate in original indexing (separable entries live here)
+  MatrixX L_;            // n x n: Cholesky factor of H_DD (lower)
+  MatrixX J_;            // n x n: J = L^-T Q over the working coordinates
+  MatrixX R_;            // n x n: upper triangular
+  MatrixX scratch_;      // n x n: L^-1 of the dense block
+  VectorX inv_diag_;     // nd: 1 / L(i, i), so substitutions multiply
+  double jscale_ = 0.0;  // max 1 / L(i, i): the size of J = L^-T, the scale of its rounding
+  VectorX gd_, xd_;      // dense gradient and iterate (nd)
+  VectorX x_;            // n: iterate in original indexing (separable entries live here)
   VectorX d_, z_, r_, u_, grad_;
   int neff_ = 0;           // working dimension
   std::vector<int> wmap_;  // n: working coordinate of a separable variable (-1: not in)

@@ -1,4 +1,5 @@
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <string>
 
@@ -9,6 +10,7 @@
 #include "dual_active_set.h"
 #include "vfkit/errors.h"
 #include "vfkit/plugin_registry.h"
+#include "vfkit/qp_dump.h"
 
 namespace vfkit {
 namespace {
@@ -220,6 +222,31 @@ TEST(DualActiveSet, HotStartRefusesAChangedActiveSet) {
   EXPECT_FALSE(solve_for(2.0, 0.0));  // empty set -> {x_0}: a violation
   EXPECT_FALSE(solve_for(2.0, 2.0));  // {x_0} -> {x_0, x_1}: x_1 violated
   EXPECT_TRUE(solve_for(4.0, 3.0));
+}
+
+// Problems recorded from the property test (tests/failsafe_property_test.cpp) on the
+// Steady-Hand, whose roll joint moves no task: its column of H holds only the regularisation
+// (2e-8), so J = L^-T has entries near 1/sqrt(2e-8) and the rounding in d = J'n reaches 1e-12.
+// Measured against |d| that noise passed for a direction, z'n came out as -0 and the solver
+// reported numerical_error (48 of 40000 cycles) or, warm, an unsafe point (2). Both must be
+// solved to the KKT certificate and agree with lsi.
+TEST(Qp, IllConditionedIdleJointProblemsAreSolved) {
+  PluginRegistry registry;
+  for (const char* name : {"idle_joint_noise_row.json", "idle_joint_unsafe.json"}) {
+    SCOPED_TRACE(name);
+    const Problem p = load_problem(std::filesystem::path(VFKIT_SOURCE_DIR) / "testdata" / name);
+    auto qp = make_qp(registry);
+    auto lsi = registry.create_solver("lsi", Json::object(), {});
+    qp->configure(p.shape);
+    lsi->configure(p.shape);
+    VectorX x = VectorX::Zero(p.shape.n()), xl = x;
+    ASSERT_EQ(qp->solve(p, x).status, SolverStatus::optimal);
+    ASSERT_EQ(lsi->solve(p, xl).status, SolverStatus::optimal);
+    const conformance::KktReport kkt = conformance::kkt_certificate(p, x);
+    EXPECT_LE(kkt.primal, 1e-12);
+    EXPECT_LE(kkt.gap, 1e-9);
+    EXPECT_NEAR(p.objective(x), p.objective(xl), 1e-9 * std::abs(p.objective(xl)));
+  }
 }
 
 TEST(DualActiveSet, KeepsSlacksOutOfTheFactorisation) {
