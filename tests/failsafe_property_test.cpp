@@ -203,8 +203,8 @@ class Episode {
   int tip_link_ = -1;
 };
 
-void run(const std::string& solver, const std::string& form, int episodes, int cycles,
-         unsigned seed) {
+Stats run(const std::string& solver, const std::string& form, int episodes, int cycles,
+          unsigned seed) {
   PluginRegistry registry;
   std::mt19937 rng(seed);
   Stats stats;
@@ -214,7 +214,7 @@ void run(const std::string& solver, const std::string& form, int episodes, int c
     episode.run(cycles, rng, stats);
     if (::testing::Test::HasFatalFailure()) {
       ADD_FAILURE() << "episode " << e << " robot " << robot.plugin;
-      return;
+      return stats;
     }
   }
   std::string summary;
@@ -226,16 +226,21 @@ void run(const std::string& solver, const std::string& form, int episodes, int c
   EXPECT_EQ(stats.cycles, static_cast<long>(episodes) * cycles);
   // Not trivially passing: most cycles are successful motions.
   EXPECT_GE(stats.statuses["ok"], stats.cycles * 8 / 10);
+  return stats;
 }
 
 TEST(FailSafeProperty, LinearFormWithQpNeverCrossesAHardBoundOnTheTrueKinematics) {
-  run("qp", "linear", 800, 50, 11);
+  Stats stats = run("qp", "linear", 800, 50, 11);
+  // qp itself must not fail on these problems (random forces, an idle roll joint on the
+  // Steady-Hand with H's regularisation alone): a failure holds the robot still for nothing.
+  EXPECT_EQ(stats.statuses["solver_failure"], 0);
+  EXPECT_EQ(stats.statuses["unsafe_solution"], 0);
 }
 TEST(FailSafeProperty, LinearFormWithLsiNeverCrossesAHardBoundOnTheTrueKinematics) {
-  run("lsi", "linear", 800, 50, 12);
+  (void)run("lsi", "linear", 800, 50, 12);
 }
 TEST(FailSafeProperty, NonlinearFormWithSqpNeverCrossesAHardBoundOnTheTrueKinematics) {
-  run("sqp", "nonlinear", 400, 50, 13);
+  (void)run("sqp", "nonlinear", 400, 50, 13);
 }
 
 }  // namespace
