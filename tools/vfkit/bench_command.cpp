@@ -24,10 +24,11 @@ struct Row {
   int hyperplanes = 0;
   std::vector<double> times_us;
   std::vector<double> objectives;  // NaN where the cycle failed
+  std::vector<double> violations;  // worst excess over the solved problem's hard rows and bounds
   double iterations_sum = 0;
   int failures = 0;
   double max_violation = 0;  // worst excess over the exact constraint (m or rad)
-  double objective_gap = 0;  // worst relative gap to the best solver on the same cycle
+  double objective_gap = 0;  // worst relative distance to the reference objective of the cycle
 };
 
 double percentile(std::vector<double> v, double p) {
@@ -102,9 +103,14 @@ void replay(const Assembly& assembly, const PluginRegistry& registry, const Reco
     if (r.status != CycleStatus::ok) {
       ++row.failures;
       row.objectives.push_back(std::nan(""));
+      row.violations.push_back(std::nan(""));
       continue;
     }
-    row.objectives.push_back(r.objective);
+    // The objective the solver minimised (0.5 x'Hx + g'x, the regularisation included): the
+    // fixtures' reported costs leave the regularisation out, and on a near-zero motion it is
+    // a sizeable part of them.
+    row.objectives.push_back(r.solve.objective);
+    row.violations.push_back(r.violation);
     // The exact constraint on the linearised state, whatever form was solved: how far the
     // commanded motion leaves the fixture's forbidden boundary.
     for (const FixtureReport& report : controller.fixture_reports()) {
@@ -113,20 +119,30 @@ void replay(const Assembly& assembly, const PluginRegistry& registry, const Reco
   }
 }
 
+// Rows [first, end) solved the same cycles of the same problem and form. The reference of a
+// cycle is the lowest objective among the solutions that satisfy the problem to kExact: the
+// controller accepts 1e-9 m, but a point that far outside can lower the objective of a 10 um
+// step noticeably, so a loosely feasible answer (an interior point's) must not set the
+// standard. The gap is the relative distance to the reference, on either side.
 void fill_gaps(std::vector<Row>& rows, std::size_t first) {
-  // Rows [first, end) solved the same cycles of the same problem and form.
+  constexpr double kExact = 1e-12;
   const std::size_t cycles = rows[first].objectives.size();
   for (std::size_t k = 0; k < cycles; ++k) {
-    double best = std::numeric_limits<double>::infinity();
-    for (std::size_t r = first; r < rows.size(); ++r) {
-      if (!std::isnan(rows[r].objectives[k])) best = std::min(best, rows[r].objectives[k]);
-    }
-    if (!std::isfinite(best)) continue;
+    double exact = std::numeric_limits<double>::infinity();
+    double any = std::numeric_limits<double>::infinity();
     for (std::size_t r = first; r < rows.size(); ++r) {
       const double v = rows[r].objectives[k];
       if (std::isnan(v)) continue;
-      rows[r].objective_gap =
-          std::max(rows[r].objective_gap, (v - best) / std::max(std::abs(best), 1e-30));
+      any = std::min(any, v);
+      if (rows[r].violations[k] <= kExact) exact = std::min(exact, v);
+    }
+    const double reference = std::isfinite(exact) ? exact : any;
+    if (!std::isfinite(reference)) continue;
+    for (std::size_t r = first; r < rows.size(); ++r) {
+      const double v = rows[r].objectives[k];
+      if (std::isnan(v)) continue;
+      rows[r].objective_gap = std::max(
+          rows[r].objective_gap, std::abs(v - reference) / std::max(std::abs(reference), 1e-30));
     }
   }
 }
@@ -195,7 +211,7 @@ std::vector<Row> bench_fixtures(const Args& args, const PluginRegistry& registry
       const std::size_t first = rows.size();
       for (const std::string& solver : solvers) {
         if (form == "nonlinear" && !nonlinear[solver]) continue;
-        Row row{solver, file, form, n, {}, {}, 0, 0, 0, 0};
+        Row row{solver, file, form, n, {}, {}, {}, 0, 0, 0, 0};
         std::cerr << "vfkit bench: " << solver << " " << form
                   << (n ? " N=" + std::to_string(n) : "") << "\n";
         replay(variant(assembly, solver, form, n), registry, rec, row);
@@ -213,11 +229,17 @@ std::vector<Row> bench_dumps(const Args& args, const PluginRegistry& registry,
   for (const std::string& file : args.positional) problems.push_back(load_problem(file));
   std::vector<Row> rows;
   for (const std::string& solver_name : solvers) {
-    Row row{solver_name, args.positional.size() == 1 ? args.positional[0] : "dumps",
-            "dump",      0,
-            {},          {},
-            0,           0,
-            0,           0};
+    Row row{solver_name,
+            args.positional.size() == 1 ? args.positional[0] : "dumps",
+            "dump",
+            0,
+            {},
+            {},
+            {},
+            0,
+            0,
+            0,
+            0};
     for (const Problem& p : problems) {
       PluginPtr<Solver> solver = registry.create_solver(solver_name, Json::object(), {});
       solver->configure(p.shape);
@@ -236,8 +258,10 @@ std::vector<Row> bench_dumps(const Args& args, const PluginRegistry& registry,
       if (info.status != SolverStatus::optimal) {
         ++row.failures;
         row.objectives.push_back(std::nan(""));
+        row.violations.push_back(std::nan(""));
       } else {
         row.objectives.push_back(info.objective);
+        row.violations.push_back(p.linear_violation(x));
         row.max_violation = std::max(row.max_violation, p.linear_violation(x));
       }
     }
@@ -308,7 +332,8 @@ const bool registered = register_command({
     "through every solver (default: all solver plugins) in the linear form with each N of\n"
     "--hyperplanes (default 4,8,16,32) and in the nonlinear form (solvers that support it).\n"
     "Prints one row per solver, form and N: solve time median / p99 / max (us), mean\n"
-    "iterations, failures, the worst relative objective gap to the best solver on the same\n"
+    "iterations, failures, the worst relative objective gap to the best exact solution on the "
+    "same\n"
     "cycles, and the worst violation (m or rad) of the exact (nonlinear) constraint on the\n"
     "linearised state. --qp replays QP dumps (`vfkit step --dump-qp`) instead, cold, each\n"
     "solve repeated 11 times (median).\n\n"
