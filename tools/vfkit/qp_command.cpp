@@ -54,7 +54,7 @@ const bool registered = register_command({
     "|v| >= 1e20), as written by `vfkit step --dump-qp`. Prints JSON {status, x, objective,\n"
     "iterations, kkt_residual, violation, solve_time_us}; status is one of optimal,\n"
     "infeasible, max_iterations, numerical_error, invalid_input.\n\n"
-    "example: vfkit step configs/port_and_path_linear.json --dump-qp /tmp/cycle.json &&\n"
+    "example: vfkit step configs/port_and_path.json --dump-qp /tmp/cycle.json &&\n"
     "         vfkit qp solve /tmp/cycle.json --solver lsi\n",
     {"solver", "params"},
     {},
