@@ -40,7 +40,10 @@ echo "== vfkit bench (load $(cut -d' ' -f1-3 /proc/loadavg))" >&2
   --cycles "$cycles" --json "$out/table3.json" --plot "$out/table3.png" | tee "$out/table3.txt"
 echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)" >>"$out/env.txt"
 
-python3 - "$out" <<'PY' >"$out/tables.md"
+# Debian's python3 (a pyenv or venv python3 earlier on PATH may lack what the scripts use).
+python=/usr/bin/python3
+[ -x "$python" ] || python=python3
+"$python" - "$out" <<'PY' >"$out/tables.md"
 import json, sys
 out = sys.argv[1]
 print("```")
