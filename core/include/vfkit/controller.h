@@ -86,9 +86,8 @@ class Controller {
   /// Forgets the warm start (the next cycle solves cold).
   void reset() noexcept;
 
-  struct Impl;
-
  private:
+  struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 
