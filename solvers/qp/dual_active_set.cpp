@@ -271,8 +271,8 @@ void DualActiveSet::cold_start(const Problem& p) noexcept {
     auto Jd = J_.topLeftCorner(nd_, nd_);
     const auto L = L_.topLeftCorner(nd_, nd_).triangularView<Eigen::Lower>();
     if (implicit_) {
-      // J = T Q with T = L^-T applied by triangular solves; J_ holds Q = I.
-      Jd.setIdentity();
+      // J = T Q with T = L^-T applied by triangular solves; of Q only the active columns Q1
+      // are kept (none yet).
       d_.head(nd_) = gd_.head(nd_);
       L.solveInPlace(d_.head(nd_));
       xd_.head(nd_) = -d_.head(nd_);
@@ -327,9 +327,13 @@ void DualActiveSet::activate(int j) noexcept {
   const int w = neff_++;
   wmap_[j] = w;
   wvar_[w] = j;
+  if (implicit_) {  // no active normal involves j: its row of Q1 is zero
+    J_.row(w).head(q_).setZero();
+    return;
+  }
   J_.row(w).head(neff_).setZero();
   J_.col(w).head(neff_).setZero();
-  J_(w, w) = implicit_ ? 1.0 : 1.0 / std::sqrt(sep_h_[j]);
+  J_(w, w) = 1.0 / std::sqrt(sep_h_[j]);
 }
 
 void DualActiveSet::compute_directions(int id) noexcept {
@@ -358,7 +362,7 @@ void DualActiveSet::compute_directions(int id) noexcept {
     if (nd_ > 0)
       L_.topLeftCorner(nd_, nd_).triangularView<Eigen::Lower>().solveInPlace(ak_.head(nd_));
     if (upper) ak_.head(neff_) = -ak_.head(neff_);
-    d_.head(neff_).noalias() = J_.topLeftCorner(neff_, neff_).transpose() * ak_.head(neff_);
+    range_space_directions();
   } else if (id < m2) {
     const int k = id >> 1;
     for (int j = row_sep_first_[k]; j >= 0; j = sep_next_[j]) activate(j);
@@ -387,26 +391,21 @@ void DualActiveSet::compute_directions(int id) noexcept {
       d_.head(neff_) = J_.row(w).head(neff_).transpose();
     }
   }
-  const int nfree = neff_ - q_;
-  const double d2 = nfree > 0 ? d_.segment(q_, nfree).norm() : 0.0;
-  const double dn = d_.head(neff_).norm();
-  // Rounding in d = J'n is relative to the size of J (up to 1/min L_ii: an ill-conditioned H,
-  // e.g. a joint that moves no task and has only the regularisation), not to |d|: a d2 at that
-  // noise level is no direction, and stepping along it produced a zero or negative z'n.
-  dependent_ = !(d2 > kDependence * std::max(dn, jscale_));
-  if (nfree > 0) {
-    auto z = z_.head(neff_);
-    z = J_.col(q_).head(neff_) * d_[q_];
-    for (int c = q_ + 1; c < neff_; ++c) z += J_.col(c).head(neff_) * d_[c];
-    if (implicit_) {  // z = T (Q2 d2)
-      if (nd_ > 0) {
-        L_.topLeftCorner(nd_, nd_).triangularView<Eigen::Lower>().transpose().solveInPlace(
-            z_.head(nd_));
-      }
-      for (int w = nd_; w < neff_; ++w) z_[w] /= std::sqrt(sep_h_[wvar_[w]]);
+  if (!implicit_) {
+    const int nfree = neff_ - q_;
+    const double d2 = nfree > 0 ? d_.segment(q_, nfree).norm() : 0.0;
+    const double dn = d_.head(neff_).norm();
+    // Rounding in d = J'n is relative to the size of J (up to 1/min L_ii: an ill-conditioned
+    // H, e.g. a joint that moves no task and has only the regularisation), not to |d|: a d2 at
+    // that noise level is no direction, and stepping along it produced a zero or negative z'n.
+    dependent_ = !(d2 > kDependence * std::max(dn, jscale_));
+    if (nfree > 0) {
+      auto z = z_.head(neff_);
+      z = J_.col(q_).head(neff_) * d_[q_];
+      for (int c = q_ + 1; c < neff_; ++c) z += J_.col(c).head(neff_) * d_[c];
+    } else {
+      z_.head(neff_).setZero();
     }
-  } else {
-    z_.head(neff_).setZero();
   }
   if (q_ > 0) {
     r_.head(q_) = d_.head(q_);
@@ -415,6 +414,34 @@ void DualActiveSet::compute_directions(int id) noexcept {
   ztn_ = normal_dot_z(id);
   // z'n = |d2|^2 > 0 in exact arithmetic; a non-positive value is rounding: no primal step.
   if (!dependent_ && !(ztn_ > 0.0)) dependent_ = true;
+}
+
+// Implicit J = T Q (T = Leff^-T) keeps only Q1, the active columns of Q, in J_: with
+// v = T'n in ak_, d1 = Q1'v and the part of v outside the active normals' span,
+// w = v - Q1 d1 (Gram-Schmidt, twice for orthogonality), is Q2 d2, so |d2| = |w| and
+// z = T Q2 d2 = T w. Every operation is O(neff q) instead of the O(neff^2) of rotating the
+// whole of Q, which for the 100-DoF chain with a handful of active rows was the largest cost
+// after the factorisation. On return ak_ holds w (add_active() appends w / |w| to Q1).
+void DualActiveSet::range_space_directions() noexcept {
+  auto v = ak_.head(neff_);
+  const double dn = v.norm();
+  for (int c = 0; c < q_; ++c) d_[c] = 0.0;
+  for (int pass = 0; pass < 2; ++pass) {
+    for (int c = 0; c < q_; ++c) {
+      const auto qc = J_.col(c).head(neff_);
+      const double e = qc.dot(v);
+      d_[c] += e;
+      v -= e * qc;
+    }
+  }
+  d2norm_ = v.norm();
+  dependent_ = !(d2norm_ > kDependence * std::max(dn, jscale_));
+  z_.head(neff_) = v;
+  if (nd_ > 0) {
+    L_.topLeftCorner(nd_, nd_).triangularView<Eigen::Lower>().transpose().solveInPlace(
+        z_.head(nd_));
+  }
+  for (int w = nd_; w < neff_; ++w) z_[w] /= std::sqrt(sep_h_[wvar_[w]]);
 }
 
 double DualActiveSet::normal_dot_z(int id) const noexcept {
@@ -447,7 +474,11 @@ void DualActiveSet::rotate_columns(int i, double c, double s) noexcept {
 // Appends constraint `id` (whose d = J'n is in d_) to the active set: rotations zero d below
 // position q, the same rotations update J, and d's head becomes R's new column.
 void DualActiveSet::add_active(int id, double multiplier, bool equality) noexcept {
-  for (int j = neff_ - 1; j > q_; --j) {
+  if (implicit_) {  // range space: Q1 gains w / |w|, R the column [d1; |w|]
+    J_.col(q_).head(neff_) = ak_.head(neff_) / d2norm_;
+    d_[q_] = d2norm_;
+  }
+  for (int j = implicit_ ? q_ : neff_ - 1; j > q_; --j) {
     const double b = d_[j];
     if (b == 0.0) continue;
     const double a = d_[j - 1];

@@ -75,6 +75,7 @@ class DualActiveSet {
   double rhs(int id) const noexcept;         ///< its normalised right-hand side b (n'x >= b)
   void activate(int j) noexcept;             ///< brings separable variable j into the working space
   void compute_directions(int id) noexcept;  ///< d = J'n, z = J2 d2, r = R^-1 d1
+  void range_space_directions() noexcept;    ///< the same with J = T Q1 (implicit mode)
   double normal_dot_z(int id) const noexcept;
   void step_primal(double t) noexcept;
   void add_active(int id, double multiplier, bool equality) noexcept;
@@ -138,6 +139,7 @@ class DualActiveSet {
   std::vector<char> act_eq_;
   std::vector<char> is_active_;  // 2m + 2n
   double ztn_ = 0.0;
+  double d2norm_ = 0.0;  // |d2| of the last compute_directions() (implicit mode)
   bool dependent_ = false;
   bool implicit_ = false;       // J_ holds Q and L^-T is applied on the fly
   bool inverse_ready_ = false;  // scratch_ holds L^-1 for this solve
