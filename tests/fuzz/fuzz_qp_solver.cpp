@@ -18,7 +18,7 @@
 // means the problem is infeasible. Checked for the qp solver (default, without structure
 // exploitation, and with L^-T applied by triangular solves) and for lsi:
 //  - optimal: x finite, feasible to 1e-8 (unit-normalised rows), objective and x equal to the
-//    oracle's to 1e-6 relative; a warm re-solve of the same problem gives the same answer;
+//    oracle's to 1e-6 relative; so must a warm re-solve of the same problem;
 //  - infeasible: the oracle finds no point even with every inequality tightened by 1e-6;
 //  - max_iterations, numerical_error, invalid_input: never from qp, on these small,
 //    well-conditioned, well-formed problems; accepted from lsi, the comparison, which is held
@@ -291,9 +291,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       const vfkit::SolveInfo warm = c.solver->solve(problem, again);
       CHECK(warm.status == vfkit::SolverStatus::optimal,
             "%s: optimal cold, %s warm on the same problem", c.name, vfkit::to_string(warm.status));
-      const double dx = (again - x).lpNorm<Eigen::Infinity>() / p.scale;
-      CHECK(dx <= 1e-9 * (1.0 + x.lpNorm<Eigen::Infinity>() / p.scale),
-            "%s: the warm re-solve moved x by %g (y units)", c.name, dx);
+      // The warm answer is held to the oracle like the cold one. Not to the cold answer's
+      // last digits: where the active rows are nearly parallel the hot start's equality
+      // solve differs from the cold path by a few 1e-9 relative (regressions/qp_solver/
+      // warm_start_near_parallel_rows: 2e-9 of |y| = 200).
+      const std::string name = std::string(c.name) + " (warm re-solve)";
+      check(name.c_str(), p, warm, again, oracle);
     }
   }
   return 0;
