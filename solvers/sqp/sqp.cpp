@@ -122,7 +122,9 @@ class SqpSolver final : public Solver {
     dc_plus_.setZero(m_nl_, n);
     lambda_nl_.setZero(m_nl_);
     nl_column_.assign(static_cast<std::size_t>(m_nl_), -1);
-    llt_ = Eigen::LLT<MatrixX>(n);
+    // Sizes the factorisation by computing one (Eigen's LLT(n) leaves its info member
+    // uninitialised, and moving that object reads it: UBSan's invalid enum load).
+    llt_.compute(MatrixX::Identity(n, n));
     decoupled_.assign(static_cast<std::size_t>(n), 1);
     gz_.setZero(n);
     y_.setZero(n);
