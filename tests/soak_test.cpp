@@ -11,9 +11,10 @@
 //    first 10^4 (the same phase of the profile), every full period after the first has the
 //    same largest true error to 1e-8 m, and the null-space wander of q settles;
 //  - no growth: zero heap allocations by the loop after the first cycle (the controller and
-//    the evaluator; counted by tests/support), and the same resident set size
-//    (/proc/self/statm) at the end as after the first cycle.
-// VFKIT_SOAK_CYCLES overrides the number of cycles (the sanitized build runs fewer).
+//    the evaluator; counted by tests/support), and the same anonymous resident memory
+//    (/proc/self/statm, resident minus shared) at the end as after the first cycle.
+// VFKIT_SOAK_CYCLES overrides the number of cycles (the sanitized build runs 10^5, too few for
+// the settling of q to be judged; under ASan the resident set may move by 256 kB).
 
 #include <gtest/gtest.h>
 
@@ -36,14 +37,16 @@
 namespace vfkit {
 namespace {
 
-// Resident set size in kB.
+// Resident memory that is not file-backed (resident minus shared pages of /proc/self/statm),
+// in kB: heap, stacks and anonymous maps. Code pages of the libraries, faulted in the first
+// time a rarely taken path runs, are shared and would otherwise count as growth.
 long resident_kb() {
-  long pages_total = 0, pages_resident = 0;
+  long pages_total = 0, pages_resident = 0, pages_shared = 0;
   FILE* f = std::fopen("/proc/self/statm", "r");
   if (f == nullptr) return -1;
-  const int read = std::fscanf(f, "%ld %ld", &pages_total, &pages_resident);
+  const int read = std::fscanf(f, "%ld %ld %ld", &pages_total, &pages_resident, &pages_shared);
   std::fclose(f);
-  return read == 2 ? pages_resident * 4 : -1;
+  return read == 3 ? (pages_resident - pages_shared) * 4 : -1;
 }
 
 // The true error of each constrained fixture at q, with its own robot, frames and primitives
@@ -215,16 +218,25 @@ TEST(Soak, PortAndPathOverAMillionCyclesNoDriftNoGrowthNoAllocation) {
       (q_at_phase0.col(periods - 1) - q_at_phase0.col(1)).lpNorm<Eigen::Infinity>();
   const double q_last_step =
       (q_at_phase0.col(periods - 1) - q_at_phase0.col(periods - 2)).lpNorm<Eigen::Infinity>();
-  EXPECT_LE(q_last_step, 1e-6);
+  if (periods >= 40) {  // it settles after about 20 periods; a shortened run cannot tell
+    EXPECT_LE(q_last_step, 1e-6);
+  }
   // No growth.
   EXPECT_EQ(allocations, 0u);
-  EXPECT_LE(rss_end - rss_start, 0L)
+#if defined(__SANITIZE_ADDRESS__)
+  // ASan's shadow memory and bookkeeping move the resident set by tens of kB on their own (its
+  // malloc is not counted above, only operator new).
+  constexpr long kRssSlackKb = 256;
+#else
+  constexpr long kRssSlackKb = 0;
+#endif
+  EXPECT_LE(rss_end - rss_start, kRssSlackKb)
       << "resident set grew from " << rss_start << " kB to " << rss_end << " kB";
 
   std::printf(
       "[soak] %ld cycles (%ld periods of %d + %d) in %.1f s, %.2f us/cycle (controller + "
       "evaluator)\n"
-      "[soak] ok %ld; allocations after the first cycle %zu; RSS %ld kB -> %ld kB\n",
+      "[soak] ok %ld; allocations after the first cycle %zu; anonymous RSS %ld kB -> %ld kB\n",
       total, periods, cycle_len, kWindow, seconds, 1e6 * seconds / static_cast<double>(total),
       status_count[0], allocations, rss_start, rss_end);
   for (int i = 0; i < n_fix; ++i) {
