@@ -17,6 +17,14 @@
 namespace vfkit {
 namespace {
 
+// NLopt's per-solve work array comes from malloc, which the allocation counter sees except
+// under ASan (the sanitizer owns malloc there; only operator new is counted).
+#if defined(__SANITIZE_ADDRESS__)
+constexpr std::size_t kNloptArrays = 0;
+#else
+constexpr std::size_t kNloptArrays = 1;
+#endif
+
 using testing::Ball;
 using testing::BallConstraints;
 using testing::check_kkt;
@@ -427,7 +435,7 @@ TEST(Sqp, AllocatesOnlyNloptsWorkArrayPerSolve) {
       allocations = scope.allocations();
     }
     EXPECT_EQ(info.status, SolverStatus::optimal);
-    EXPECT_EQ(allocations, 1u) << (warm ? "warm" : "cold");
+    EXPECT_EQ(allocations, kNloptArrays) << (warm ? "warm" : "cold");
   }
 }
 
@@ -508,9 +516,9 @@ TEST(Sqp, ControllerCyclesAllocateOnlyNloptsWorkArrays) {
     ASSERT_EQ(r.status, CycleStatus::ok)
         << cycle << ": " << r.reason << ", " << to_string(r.solve.status) << " after "
         << r.solve.iterations << " iterations";
-    EXPECT_GE(allocations, 1u) << cycle;
-    EXPECT_LE(allocations, 3u) << cycle;
-    single_pass += allocations == 1u ? 1 : 0;
+    EXPECT_GE(allocations, kNloptArrays) << cycle;
+    EXPECT_LE(allocations, 3 * kNloptArrays) << cycle;
+    single_pass += allocations == kNloptArrays ? 1 : 0;
   }
   EXPECT_GE(single_pass, 35) << "most cycles are solved in one SLSQP pass";
 }
