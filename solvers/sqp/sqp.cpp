@@ -4,6 +4,7 @@
 /// derivation; the comments here say why the code is shaped as it is.
 
 #include <nlopt.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -24,6 +25,7 @@ struct SqpParams {
   int max_iterations = 100;
   int max_passes = 3;
   double max_time = 1e-3;
+  std::string time_cap_clock = "cpu";
   double tolerance = 1e-10;
   double feasibility_tolerance = 1e-9;
   double kkt_tolerance = 1e-7;
@@ -46,10 +48,15 @@ struct SqpParams {
            .max = 20});
     s.add("max_time", &SqpParams::max_time,
           {.unit = "s",
-           .description = "wall-time cap per solve, checked at every function evaluation; "
-                          "reaching it returns max_iterations with the best iterate",
+           .description = "time cap per solve (on the clock chosen by time_cap_clock), "
+                          "checked at every function evaluation; reaching it returns "
+                          "max_iterations with the best iterate",
            .min = 0.0,
            .min_exclusive = true});
+    s.choice("time_cap_clock", &SqpParams::time_cap_clock, {"cpu", "wall"},
+             {.description = "clock of max_time: cpu (the solving thread's CPU time, so a "
+                             "solve preempted by the scheduler is not cut short; see README) "
+                             "or wall (elapsed time, preemption included)"});
     s.add("tolerance", &SqpParams::tolerance,
           {.unit = "1",
            .description = "relative step and objective-change tolerance of SLSQP, applied "
@@ -84,6 +91,13 @@ using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eig
 
 bool is_infinite(double v) noexcept { return std::abs(v) >= kInfinity; }
 
+// A slack may move its row at most this many times more than dq does (per unit of z) before
+// its column of T is scaled down (scale_slacks). Up to 100 the row's dq-part stays within
+// two orders of the tolerances: the KKT check's 1e-7 is still reached with SLSQP's 1e-9
+// feasibility; a stiff slack (nlp_bench: H_ss = 2e4, ratio about 7) keeps the exact
+// curvature of the Cholesky variables.
+constexpr double kSlackDominance = 100.0;
+
 struct NloptDeleter {
   void operator()(nlopt_opt opt) const noexcept { nlopt_destroy(opt); }
 };
@@ -101,6 +115,11 @@ class SqpSolver final : public Solver {
       throw InputError("preconditioning", "expected one of: cholesky, diagonal, none; got \"" +
                                               params_.preconditioning + "\"");
     }
+    if (params_.time_cap_clock != "cpu" && params_.time_cap_clock != "wall") {
+      throw InputError("time_cap_clock",
+                       "expected one of: cpu, wall; got \"" + params_.time_cap_clock + "\"");
+    }
+    cpu_clock_ = params_.time_cap_clock == "cpu";
   }
 
   bool supports_nonlinear() const noexcept override { return true; }
@@ -117,6 +136,8 @@ class SqpSolver final : public Solver {
     const int n = n_;
     const int max_rows = 2 * (m_lin_ + n);
     T_.setIdentity(n, n);
+    col_scale_.setOnes(n);
+    scaled_.setZero(n);
     Hz_.setZero(n, n);
     W_.setZero(n, n);
     dc_plus_.setZero(m_nl_, n);
@@ -174,7 +195,8 @@ class SqpSolver final : public Solver {
     // Line-search evaluations are capped too (a safety net; the iteration cap is enforced in
     // the objective callback, where the major iterations are counted).
     nlopt_set_maxeval(opt_.get(), 20 * params_.max_iterations + 20);
-    nlopt_set_maxtime(opt_.get(), params_.max_time);
+    // NLopt's own time test is on the wall clock: only in wall mode (0 disables it).
+    nlopt_set_maxtime(opt_.get(), cpu_clock_ ? 0.0 : params_.max_time);
   }
 
   SolveInfo do_solve(const Problem& problem, Eigen::Ref<VectorX> x) noexcept override {
@@ -184,6 +206,7 @@ class SqpSolver final : public Solver {
     capped_ = false;
     iterations_done_ = 0;
     start_ = std::chrono::steady_clock::now();
+    if (cpu_clock_) cpu_start_ = thread_cpu_seconds();
 
     if (n_ == 0) {
       info.status = trivial_status(problem);
@@ -337,7 +360,8 @@ class SqpSolver final : public Solver {
     } else if (mode_used_ == Preconditioning::none) {
       T_.setIdentity();
     }
-    hz_identity_ = mode_used_ == Preconditioning::cholesky && !curved;
+    const bool rescaled = scale_slacks(problem, x);
+    hz_identity_ = mode_used_ == Preconditioning::cholesky && !curved && !rescaled;
     if (!hz_identity_) {
       W_.noalias() = problem.H * T_;
       Hz_.noalias() = T_.transpose() * W_;
@@ -348,6 +372,49 @@ class SqpSolver final : public Solver {
       decoupled_[static_cast<std::size_t>(i)] = alone ? 1 : 0;
     }
     return true;
+  }
+
+  /// Shrinks the column of T of every slack whose row it would otherwise dominate (README:
+  /// "Slack scaling"). A slack's column of T is its own (its block of H is diagonal and no
+  /// constraint is curved in it), so T = T0 D with D = diag(col_scale_). In the Cholesky
+  /// variables a slack moves by 1/sqrt(H_ss) per unit of z; a nearly free slack (tiny H_ss,
+  /// e.g. w_s = 1e-3 on a slack in m^2: H_ss = 2e-6) then moves its row thousands of times
+  /// more than dq does, the row's unit normal in z is the slack's axis to within 1e-5, the
+  /// multipliers are 1e5 and the row's dq-part sits below every tolerance. The column is
+  /// scaled down until the slack moves the row as much as dq does, when it exceeds that by
+  /// more than kSlackDominance. Returns true if some column was scaled.
+  bool scale_slacks(const Problem& problem, const Eigen::Ref<const VectorX>& x) noexcept {
+    col_scale_.setOnes();
+    if (problem.slacks.empty() || mode_used_ == Preconditioning::none) return false;
+    bool have_dc = false;
+    bool any = false;
+    for (int k = 0; k < problem.shape.n_slack; ++k) {
+      const SlackLink& link = problem.slacks[static_cast<std::size_t>(k)];
+      const int v = n_dq_ + k;
+      if (link.nonlinear && link.row >= 0 && link.row < m_nl_) {
+        if (!have_dc) {
+          if (!problem.nonlinear->evaluate(x, c_, dc_) || !dc_.allFinite()) return any;
+          dcz_.noalias() = dc_ * T_;
+          have_dc = true;
+        }
+        row_ = dcz_.row(link.row).transpose();
+      } else if (!link.nonlinear && link.row >= 0 && link.row < m_lin_) {
+        row_.noalias() = T_.transpose() * problem.A.row(link.row).transpose();
+      } else {
+        continue;
+      }
+      const double dq_part = row_.head(n_dq_).norm();
+      const double slack_part = std::abs(row_[v]);
+      if (!(dq_part > 0.0) || !std::isfinite(slack_part) ||
+          slack_part <= kSlackDominance * dq_part) {
+        continue;
+      }
+      col_scale_[v] = dq_part / slack_part;
+      T_.col(v) *= col_scale_[v];
+      if (link.nonlinear) dcz_.col(v) *= col_scale_[v];
+      any = true;
+    }
+    return any;
   }
 
   /// LLT of W_ into T = L^-T; false if W_ is not safely positive definite.
@@ -387,6 +454,7 @@ class SqpSolver final : public Solver {
   void apply_t_inverse(const Eigen::Ref<const VectorX>& v, VectorX& out) const noexcept {
     if (mode_used_ == Preconditioning::cholesky) {
       out.noalias() = llt_.matrixU() * v;
+      out.array() /= col_scale_.array();  // T = U^-1 D
     } else {
       out = v.cwiseQuotient(T_.diagonal());
     }
@@ -395,7 +463,8 @@ class SqpSolver final : public Solver {
   /// out = T^-T v (maps a z-space gradient, times sigma, back to x-space units).
   void apply_t_inverse_transpose(const Eigen::Ref<const VectorX>& v, VectorX& out) const noexcept {
     if (mode_used_ == Preconditioning::cholesky) {
-      out.noalias() = llt_.matrixL() * v;
+      scaled_ = v.cwiseQuotient(col_scale_);  // T^-T = L D^-1
+      out.noalias() = llt_.matrixL() * scaled_;
     } else {
       out = v.cwiseQuotient(T_.diagonal());
     }
@@ -517,6 +586,23 @@ class SqpSolver final : public Solver {
     }
   }
 
+  /// The solving thread's CPU time (s); a system call (about 0.3-2 us), so it is read only
+  /// at the start of a solve and once the wall clock, which bounds it, exceeds the cap.
+  static double thread_cpu_seconds() noexcept {
+    timespec ts{};
+    if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts) != 0) return 0.0;
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+  }
+
+  /// True once the solve has used max_time: wall time (wall mode), or CPU time of this thread
+  /// (cpu mode; CPU time never exceeds wall time, so the cheap wall clock is read first).
+  bool out_of_time() const noexcept {
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    if (!(wall > params_.max_time)) return false;
+    return !cpu_clock_ || thread_cpu_seconds() - cpu_start_ > params_.max_time;
+  }
+
   // ---------------------------------------------------------------------------------------
   // Callbacks (in z)
 
@@ -550,11 +636,8 @@ class SqpSolver final : public Solver {
       ++pass_gradients_;
       last_z_ = z;
     }
-    const double elapsed =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     // The first gradient of a pass is its start point; each further one ends an iteration.
-    if (iterations_done_ + pass_gradients_ - 1 >= params_.max_iterations ||
-        elapsed > params_.max_time) {
+    if (iterations_done_ + pass_gradients_ - 1 >= params_.max_iterations || out_of_time()) {
       capped_ = true;
       nlopt_force_stop(opt_.get());
     }
@@ -790,6 +873,8 @@ class SqpSolver final : public Solver {
   bool warm_ = false;
 
   MatrixX T_;
+  VectorX col_scale_;       // D of T = T0 D: 1, or < 1 for a slack that dominated its row
+  mutable VectorX scaled_;  // scratch of apply_t_inverse_transpose
   MatrixX Hz_;
   bool hz_identity_ = false;
   Eigen::LLT<MatrixX> llt_;
@@ -824,6 +909,8 @@ class SqpSolver final : public Solver {
   int pass_gradients_ = 0;
   int iterations_done_ = 0;
   std::chrono::steady_clock::time_point start_;
+  double cpu_start_ = 0.0;
+  bool cpu_clock_ = true;
 };
 
 }  // namespace
