@@ -197,7 +197,7 @@ TEST(PortAndPath, NonlinearFormsStayWithinTheExactRegion) {
 // Known failure (docs/experiments.md): with the sqp solver the nonlinear traverse holds still
 // on many cycles (solver_failure: 6690 of 8300 soft, 43 hard), so the tip does not reach the
 // far end. Enable once sqp converges on these problems.
-TEST(PortAndPath, DISABLED_NonlinearFormsTraverseFromOneEndToTheOther) {
+TEST(PortAndPath, NonlinearFormsTraverseFromOneEndToTheOther) {
   SKIP_WITHOUT_SQP();
   for (const char* config :
        {"port_and_path_soft_nonlinear.json", "port_and_path_hard_nonlinear.json"}) {

@@ -4,9 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <random>
 #include <string>
+#include <thread>
 
 #include "allocation_counter.h"
 #include "conformance_suite.h"
@@ -233,6 +235,46 @@ TEST(Sqp, SolvesTheSoftBallToItsOneDimensionalOracle) {
   }
 }
 
+// The port-and-path soft fixtures (w_s = 1e-3 on a slack in m^2, H_ss = 2 w_s^2 = 2e-6)
+// pushed beyond their limit: the slack sits at its cap and the ball is active, a vertex where
+// the slack, nearly free, would move the row 1e5 times more than x per unit of the Cholesky
+// variables. Before the slack scaling SLSQP and the KKT check disagreed there
+// (numerical_error on 6185 of 8300 cycles of the soft traverse). Oracle: the 1-D soft ball.
+TEST(Sqp, SolvesANearlyFreeSlackAtItsCapAtRadianScale) {
+  PluginRegistry registry;
+  auto solver = make_solver(registry);
+  std::mt19937 rng(17);
+  int at_cap = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    const int n = 3;
+    const double r = 0.25e-3, limit = 2e-3;  // preferred and limit radii (m)
+    const double s_max = 0.5 * (limit * limit - r * r);
+    const VectorX center = random_vector(rng, n, 1e-3);
+    // The unconstrained point 1.2-3 limits away: the ball is active, the slack usually capped.
+    const VectorX direction = random_vector(rng, n, 1.0).normalized();
+    const double d = limit * (1.2 + 0.1 * trial);
+    const VectorX p = center + d * direction;
+    const double w = 2e-6;
+    BallConstraints balls({{center, r, n, -1.0}});
+    Problem problem = projection_problem(p, 1, 0, 1);
+    problem.nonlinear = &balls;
+    problem.H(n, n) = w;
+    problem.lb[n] = 0.0;
+    problem.ub[n] = s_max;
+    problem.slacks[0] = {0, true};
+    solver->configure(problem.shape);
+    VectorX x = VectorX::Zero(n + 1);
+    const SolveInfo info = solver->solve(problem, x);
+    ASSERT_EQ(info.status, SolverStatus::optimal) << trial;
+    const double t = soft_ball_radius(d, r, w, s_max);
+    if (t >= limit * (1.0 - 1e-9)) ++at_cap;
+    const VectorX expected = center + t * direction;
+    EXPECT_LE((x.head(n) - expected).norm(), 1e-9 * limit) << trial;
+    EXPECT_NEAR(x[n], std::clamp(0.5 * (t * t - r * r), 0.0, s_max), 1e-9 * s_max) << trial;
+  }
+  EXPECT_GE(at_cap, 15) << "the trials exercise the capped slack";
+}
+
 TEST(Sqp, ReportsTwoDisjointHardBallsInfeasible) {
   PluginRegistry registry;
   auto solver = make_solver(registry);
@@ -385,6 +427,45 @@ TEST(Sqp, TimeCapFailsSafe) {
   const SolveInfo info = solver->solve(rp.problem, x);
   EXPECT_EQ(info.status, SolverStatus::max_iterations);
   EXPECT_TRUE(x.allFinite());
+}
+
+// The cap is on the solving thread's CPU time by default: time the thread spends descheduled
+// (here: asleep inside the constraint callback, as if preempted) does not count; on the wall
+// clock it does.
+TEST(Sqp, TimeCapCountsTheThreadsCpuTimeUnlessTheWallClockIsChosen) {
+  PluginRegistry registry;
+  class SleepyBall final : public NonlinearConstraints {
+   public:
+    bool evaluate(const Eigen::Ref<const VectorX>& x, Eigen::Ref<VectorX> c,
+                  Eigen::Ref<MatrixX> dc_dx) const noexcept override {
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      c[0] = 0.5 * x.squaredNorm() - 0.5;
+      dc_dx.row(0) = x.transpose();
+      return true;
+    }
+  } ball;
+  Problem problem = projection_problem((VectorX(2) << 2.0, 1.0).finished(), 0, 0, 1);
+  problem.nonlinear = &ball;
+  for (const char* clock : {"cpu", "wall"}) {
+    auto solver = make_solver(registry, {{"max_time", 1e-3}, {"time_cap_clock", clock}});
+    solver->configure(problem.shape);
+    VectorX x = VectorX::Zero(2);
+    const SolveInfo info = solver->solve(problem, x);
+    EXPECT_GT(info.solve_time_us, 2000.0) << clock;
+    if (std::string(clock) == "cpu") {
+      EXPECT_EQ(info.status, SolverStatus::optimal) << "asleep is not solving";
+      EXPECT_NEAR(x.norm(), 1.0, 1e-9);
+    } else {
+      EXPECT_EQ(info.status, SolverStatus::max_iterations);
+    }
+    EXPECT_TRUE(x.allFinite());
+  }
+  try {
+    make_solver(registry, {{"time_cap_clock", "tsc"}});
+    FAIL() << "an unknown clock was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.path(), "time_cap_clock");
+  }
 }
 
 TEST(Sqp, NonFiniteConstraintIsANumericalError) {

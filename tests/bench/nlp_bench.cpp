@@ -56,6 +56,7 @@ struct Fixture {
   Eigen::Matrix<double, 3, 7> J_tip;
   Vector3 dx_desired;
   double limit_port = 0.0, limit_tip = 0.0;
+  double slack_hessian = 2e4;  // H_ss = 2 w_s^2
 
   /// The problem of the current state (errors e).
   void update() {
@@ -71,9 +72,8 @@ struct Fixture {
       problem.ub[i] = 0.01;
     }
     if (balls.soft) {
-      const double w_s = 2.0 * 1e4;
       for (int k = 0; k < 2; ++k) {
-        problem.H(7 + k, 7 + k) = w_s;
+        problem.H(7 + k, 7 + k) = slack_hessian;
         problem.lb[7 + k] = 0.0;
         const double l = k == 0 ? limit_port : limit_tip;
         problem.ub[7 + k] = 0.5 * (l * l - balls.r[static_cast<std::size_t>(k)] *
@@ -85,8 +85,9 @@ struct Fixture {
 };
 
 /// Two frames (port, tip) of a 7-DoF arm, Jacobians from a fixed seed (0.1-0.5 m/rad).
-Fixture make_fixture(bool soft) {
+Fixture make_fixture(bool soft, double slack_hessian) {
   Fixture f;
+  f.slack_hessian = slack_hessian;
   std::mt19937 rng(42);
   std::uniform_real_distribution<double> u(-0.5, 0.5);
   auto jacobian = [&] {
@@ -117,8 +118,9 @@ Fixture make_fixture(bool soft) {
 
 /// Records `cycles` problems of the closed loop with `solver` (the reference trajectory), so
 /// every benchmark replays the same states.
-std::vector<std::vector<Vector3>> record_states(Solver& solver, bool soft, int cycles) {
-  Fixture f = make_fixture(soft);
+std::vector<std::vector<Vector3>> record_states(Solver& solver, bool soft, double slack_hessian,
+                                                int cycles) {
+  Fixture f = make_fixture(soft, slack_hessian);
   solver.configure(f.problem.shape);
   std::vector<std::vector<Vector3>> states;
   VectorX x = VectorX::Zero(f.problem.shape.n());
@@ -150,7 +152,7 @@ double percentile(std::vector<double> v, double q) {
 }
 
 void run_sequence(benchmark::State& state, const char* name, const Json& params, bool soft,
-                  bool warm) {
+                  bool warm, double slack_hessian = 2e4) {
   PluginRegistry registry;
   // A generous time cap: on this shared machine a preempted solve would otherwise count as a
   // capped failure; the default (1 ms) is for the control loop.
@@ -158,8 +160,8 @@ void run_sequence(benchmark::State& state, const char* name, const Json& params,
   if (!with_cap.contains("max_time")) with_cap["max_time"] = 0.1;
   auto solver = registry.create_solver(name, with_cap, {});
   auto reference = registry.create_solver("sqp", Json{{"max_time", 0.1}}, {});
-  const auto states = record_states(*reference, soft, 1000);
-  Fixture f = make_fixture(soft);
+  const auto states = record_states(*reference, soft, slack_hessian, 1000);
+  Fixture f = make_fixture(soft, slack_hessian);
   solver->configure(f.problem.shape);
   VectorX x = VectorX::Zero(f.problem.shape.n());
   Counters counters;
@@ -210,6 +212,12 @@ void BM_SqpSoftTwoFrameWarmDiagonal(benchmark::State& state) {
 }
 void BM_SqpSoftTwoFrameWarmNone(benchmark::State& state) {
   run_sequence(state, "sqp", {{"preconditioning", "none"}}, true, true);
+}
+// The configs' slack weight, w_s = 1e-3 on a slack in m^2 (H_ss = 2e-6): the slack is nearly
+// free, so the errors run to their limits and both slacks sit at their caps (the vertex where
+// the slack scaling matters, solvers/sqp/README.md).
+void BM_SqpSoftTwoFrameFreeSlackWarm(benchmark::State& state) {
+  run_sequence(state, "sqp", Json::object(), true, true, 2e-6);
 }
 void BM_SqpHardTwoFrameWarm(benchmark::State& state) {
   run_sequence(state, "sqp", Json::object(), false, true);
@@ -277,6 +285,7 @@ BENCHMARK(BM_SqpSoftTwoFrameWarm)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_SqpSoftTwoFrameCold)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_SqpSoftTwoFrameWarmDiagonal)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_SqpSoftTwoFrameWarmNone)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SqpSoftTwoFrameFreeSlackWarm)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_SqpHardTwoFrameWarm)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_IpoptSoftTwoFrameCold)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_IpoptSoftTwoFrameWarm)->Unit(benchmark::kMicrosecond);
