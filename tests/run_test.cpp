@@ -194,9 +194,9 @@ TEST(PortAndPath, NonlinearFormsStayWithinTheExactRegion) {
   }
 }
 
-// Known failure (docs/experiments.md): with the sqp solver the nonlinear traverse holds still
-// on many cycles (solver_failure: 6690 of 8300 soft, 43 hard), so the tip does not reach the
-// far end. Enable once sqp converges on these problems.
+// Table III's experiment in the nonlinear form: every cycle succeeds (sqp used to fail 6185 of
+// 8300 soft cycles on the nearly free slack's scaling and hold still, solvers/sqp/README.md),
+// the tip reaches the far end and the exact regions hold on the true kinematics.
 TEST(PortAndPath, NonlinearFormsTraverseFromOneEndToTheOther) {
   SKIP_WITHOUT_SQP();
   for (const char* config :
