@@ -45,7 +45,12 @@ struct RunRecord {
 
 RunRecord run(const std::string& config, double duration = 0.0) {
   RunRecord r;
-  r.runner = std::make_unique<Runner>(load_assembly(kConfigs / config), registry(), duration);
+  Assembly assembly = load_assembly(kConfigs / config);
+  // sqp's 1 ms cap (on the thread's CPU clock) is a real-time fail-safe; on a loaded test
+  // machine time charged to the thread without it computing (about one solve in 10^5 here,
+  // docs/benchmarks.md) would fail a cycle. These tests are about the fixtures' behaviour.
+  if (assembly.solver.plugin == "sqp") assembly.solver.params["max_time"] = 0.1;
+  r.runner = std::make_unique<Runner>(assembly, registry(), duration);
   r.runner->run();
   r.summary = r.runner->summary();
   return r;
@@ -272,6 +277,45 @@ TEST(NormalForce, NonlinearFormNeverLeavesTheExactRegion) {
     EXPECT_EQ(r.summary.hard_violations, 0);
     for (const FixtureSummary& f : r.summary.fixtures) EXPECT_LE(f.max_error, f.limit + kTolerance);
   }
+}
+
+// Figures 6 and 7 in the nonlinear form (docs/experiments.md): soft, the handle follows the
+// user until the errors reach their exact limits, where they stop (no circumscription
+// overshoot); hard, the objective rises once the error passes the preferred radius, but with
+// the slack in m^2 the error keeps growing past it (a stiff spring, not the linear form's wall).
+TEST(NormalForce, NonlinearFormsReproduceFiguresSixAndSeven) {
+  SKIP_WITHOUT_SQP();
+  const RunRecord soft = run("port_and_path_normal_force_soft_nonlinear.json");
+  EXPECT_EQ(soft.summary.failures, 0);
+  const auto objective = soft.col("hand_objective");
+  const auto error = soft.col("path_error");
+  const FixtureSummary& path = fixture(soft.summary, "path");
+  int following = 0;
+  for (std::size_t k = 0; k + 1 < error.size(); ++k) {
+    if (error[k + 1] < 0.9 * path.limit) {
+      ++following;
+      EXPECT_LT(objective[k], 1e-15) << "row " << k;
+    }
+  }
+  EXPECT_GT(following, 1000);
+  EXPECT_GT(error.back(), path.limit - 1e-6) << "the error reaches the limit";
+  EXPECT_LE(path.max_error, path.limit + 1e-6) << "and stops exactly there";
+  const double dx = 0.01 * 2.0 * 1e-3;  // force_gain * F * period at the end of the ramp
+  EXPECT_GT(objective.back(), 0.5 * dx * dx);
+
+  const RunRecord hard = run("port_and_path_normal_force_hard_nonlinear.json");
+  EXPECT_EQ(hard.summary.failures, 0);
+  const auto hard_objective = hard.col("hand_objective");
+  const auto hard_error = hard.col("path_error");
+  const FixtureSummary& hard_path = fixture(hard.summary, "path");
+  std::size_t first = 0;
+  while (first < hard_objective.size() && !(hard_objective[first] > 1e-12)) ++first;
+  ASSERT_LT(first + 200, hard_objective.size());
+  EXPECT_GE(std::max(hard_error[first + 1], hard.col("port_error")[first + 1]),
+            0.95 * hard_path.preferred);
+  EXPECT_GT(hard_objective[first + 200], 2.0 * hard_objective[first]);
+  EXPECT_GT(hard_path.max_error, 1.5 * hard_path.preferred) << "past the preferred radius";
+  EXPECT_LT(hard_path.max_error, 0.5 * hard_path.limit);
 }
 
 // ---------------------------------------------------------------------------------------------
