@@ -4,7 +4,7 @@
 /// derivation; the comments here say why the code is shaped as it is.
 
 #include <nlopt.h>
-#include <time.h>
+#include <time.h>  // clock_gettime, CLOCK_THREAD_CPUTIME_ID (POSIX)
 
 #include <algorithm>
 #include <chrono>
@@ -379,8 +379,9 @@ class SqpSolver final : public Solver {
   /// constraint is curved in it), so T = T0 D with D = diag(col_scale_). In the Cholesky
   /// variables a slack moves by 1/sqrt(H_ss) per unit of z; a nearly free slack (tiny H_ss,
   /// e.g. w_s = 1e-3 on a slack in m^2: H_ss = 2e-6) then moves its row thousands of times
-  /// more than dq does, the row's unit normal in z is the slack's axis to within 1e-5, the
-  /// multipliers are 1e5 and the row's dq-part sits below every tolerance. The column is
+  /// more than dq does, the row's unit normal in z is the slack's axis to within 2e-5, the
+  /// multipliers are ~5e4 and the row's dq-part sits below every tolerance; at the vertex
+  /// "slack at its cap, row active" SLSQP and the KKT check then disagree. The column is
   /// scaled down until the slack moves the row as much as dq does, when it exceeds that by
   /// more than kSlackDominance. Returns true if some column was scaled.
   bool scale_slacks(const Problem& problem, const Eigen::Ref<const VectorX>& x) noexcept {
