@@ -121,6 +121,20 @@ TEST(Scenario, UnparsableSampleFileNamesTheLine) {
             "got 0.5 after 0.500000");
 }
 
+// A device would be read forever into one line (memory exhausted): refused before reading.
+TEST(Scenario, SampleFileThatIsNotARegularFileIsRefused) {
+  EXPECT_EQ(scenario_error(
+                {{"duration", 1.0}, {"force", {{"profile", "samples"}, {"file", "/dev/zero"}}}}),
+            "bad.json: scenario.force.file: '/dev/zero' is not a regular file");
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "vfkit_run_test";
+  std::filesystem::create_directories(dir / "a_directory.csv");
+  EXPECT_EQ(scenario_error({{"duration", 1.0},
+                            {"force", {{"profile", "samples"}, {"file", "a_directory.csv"}}}},
+                           dir),
+            "bad.json: scenario.force.file: '" + (dir / "a_directory.csv").string() +
+                "' is not a regular file");
+}
+
 TEST(Scenario, KeysOfAnotherProfileAreRejected) {
   EXPECT_EQ(scenario_error({{"duration", 1.0},
                             {"force",

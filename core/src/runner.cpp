@@ -149,9 +149,20 @@ bool parse_number(const std::string& text, double& value) {
   return end == field.c_str() + field.size() && std::isfinite(value);
 }
 
+constexpr std::uintmax_t kMaxSampleBytes = std::uintmax_t{64} << 20;
+
 std::vector<ForceKnot> read_samples(const std::filesystem::path& file) {
   const std::string where = "force.file";
   const std::string name = file.filename().string();
+  // A device or FIFO (/dev/zero) would be read forever into one line: only regular files, and
+  // at most the size the JSON reader accepts.
+  std::error_code ec;
+  if (std::filesystem::exists(file, ec) && !std::filesystem::is_regular_file(file, ec)) {
+    throw InputError(where, "'" + file.string() + "' is not a regular file");
+  }
+  if (const auto size = std::filesystem::file_size(file, ec); !ec && size > kMaxSampleBytes) {
+    throw InputError(where, "'" + file.string() + "' is larger than 64 MiB, refusing to read it");
+  }
   std::ifstream in(file);
   if (!in) throw InputError(where, "cannot read '" + file.string() + "'");
   std::vector<ForceKnot> knots;

@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -63,6 +64,16 @@ class CapturedLog final : public console_bridge::OutputHandler {
 };
 
 urdf::ModelInterfaceSharedPtr load_model(const std::string& file) {
+  // A device or FIFO (/dev/zero) would be read into memory forever: regular files only, and
+  // at most the size vfkit's JSON reader accepts.
+  std::error_code ec;
+  if (std::filesystem::exists(file, ec) && !std::filesystem::is_regular_file(file, ec)) {
+    throw InputError("file", "'" + file + "' is not a regular file");
+  }
+  if (const auto size = std::filesystem::file_size(file, ec);
+      !ec && size > (std::uintmax_t{64} << 20)) {
+    throw InputError("file", "'" + file + "' is larger than 64 MiB, refusing to read it");
+  }
   std::ifstream in(file, std::ios::binary);
   if (!in) {
     throw InputError("file", "cannot open URDF file '" + file + "': " + std::strerror(errno));

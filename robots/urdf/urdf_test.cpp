@@ -250,6 +250,9 @@ TEST_F(UrdfFiles, MissingFileIsNamed) {
   EXPECT_EQ(error_of(registry_, {{"file", missing.string()}, {"tip_link", "tip"}}),
             "file: cannot open URDF file '" + missing.string() + "': No such file or directory");
   EXPECT_EQ(error_of(registry_, {{"tip_link", "tip"}}), "file: required key is missing");
+  // A device would be read into memory forever: refused before reading.
+  EXPECT_EQ(error_of(registry_, {{"file", "/dev/zero"}, {"tip_link", "tip"}}),
+            "file: '/dev/zero' is not a regular file");
   EXPECT_EQ(error_of(registry_, {{"file", (kUrdfDir / "panda.urdf").string()}}),
             "tip_link: required key is missing");
 }
