@@ -709,6 +709,20 @@ bool DualActiveSet::working_normal(int id, Eigen::Ref<VectorX> v) noexcept {
   return v.head(neff_).squaredNorm() > 0.0;
 }
 
+// A constraint of the last optimal active set may re-enter this solve's working set only if
+// it is still an inequality with a finite side (equalities are added anyway, skipped rows
+// and infinite sides never).
+bool DualActiveSet::warm_admissible(int id) const noexcept {
+  const int m2 = 2 * m_;
+  if (id < m2) {
+    const int k = id >> 1;
+    return row_kind_[k] == kNormal && ((id & 1) ? ubn_[k] < kInf : lbn_[k] > -kInf);
+  }
+  const int j = (id - m2) >> 1;
+  return bound_kind_[j] == kNormal &&
+         ((id & 1) ? is_upper_finite(problem_->ub[j]) : is_lower_finite(problem_->lb[j]));
+}
+
 // Hot start: takes the previous optimal active set W (and every equality) as it stands and
 // solves the equality-constrained problem
 //     min 0.5 x'Hx + g'x  s.t.  n_i'x = b_i (i in W)
@@ -750,17 +764,7 @@ bool DualActiveSet::hot_start(const Problem& p) noexcept {
   for (int j = 0; j < n_; ++j)
     if (bound_kind_[j] == kEquality) admit(m2 + 2 * j, true);
   for (int w = 0; w < warm_count_; ++w) {
-    const int id = warm_ids_[w];
-    if (id < m2) {
-      const int k = id >> 1;
-      if (row_kind_[k] != kNormal) continue;
-      if ((id & 1) ? !(ubn_[k] < kInf) : !(lbn_[k] > -kInf)) continue;
-    } else {
-      const int j = (id - m2) >> 1;
-      if (bound_kind_[j] != kNormal) continue;
-      if ((id & 1) ? !is_upper_finite(p.ub[j]) : !is_lower_finite(p.lb[j])) continue;
-    }
-    admit(id, false);
+    if (warm_admissible(warm_ids_[w])) admit(warm_ids_[w], false);
   }
   if (q_ > neff_) return false;  // more constraints than coordinates: dependent
 
@@ -921,17 +925,7 @@ SolveInfo DualActiveSet::solve(const Problem& p, Eigen::Ref<VectorX> x) noexcept
     const int q_eq = q_;
     for (int w = 0; w < warm_count_; ++w) {
       const int id = warm_ids_[w];
-      if (is_active_[id]) continue;
-      if (id < m2) {
-        const int k = id >> 1;
-        if (row_kind_[k] != kNormal) continue;
-        if ((id & 1) ? !(ubn_[k] < kInf) : !(lbn_[k] > -kInf)) continue;
-      } else {
-        const int j = (id - m2) >> 1;
-        if (bound_kind_[j] != kNormal) continue;
-        if ((id & 1) ? !is_upper_finite(p.ub[j]) : !is_lower_finite(p.lb[j])) continue;
-      }
-      force_add(id, false);
+      if (!is_active_[id] && warm_admissible(id)) force_add(id, false);
     }
     // The warm point is a valid start only if every inequality multiplier is non-negative.
     double umax = 0.0;

@@ -66,6 +66,7 @@ class DualActiveSet {
   bool factorise(const Problem& p) noexcept;
   void cold_start(const Problem& p) noexcept;
   bool hot_start(const Problem& p) noexcept;
+  bool warm_admissible(int id) const noexcept;
   bool working_normal(int id, Eigen::Ref<VectorX> v) noexcept;
   void clear_working_set() noexcept;
 
