@@ -35,7 +35,7 @@ vfkit_core_test(controller_test LINK vfkit_test_support
 vfkit_core_test(failsafe_test
   DEPENDS planar_nlink stay_on_point follow_input qp lsi sqp nan_arm scripted_solver)
 vfkit_core_test(failsafe_property_test
-  DEPENDS planar_nlink steady_hand stay_on_point stay_above_plane follow_input qp lsi sqp)
+  DEPENDS planar_nlink steady_hand stay_on_point stay_above_plane follow_input qp lsi sqp ipopt)
 set_tests_properties(failsafe_property_test PROPERTIES LABELS "core;property")
 vfkit_core_test(numerical_robustness_test
   DEPENDS planar_nlink steady_hand stay_on_point follow_input qp lsi sqp)

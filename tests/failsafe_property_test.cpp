@@ -1,8 +1,8 @@
 // Property test of issue 7: >= 100000 random cycles (random configurations within the joint
 // limits, forces up to 10x nominal, random hard and soft fixtures from the primitive library,
-// both constraint forms, the solvers of each form, planar_nlink and steady_hand). After every
-// cycle q += dq and the robot's TRUE forward kinematics is checked against every forbidden
-// boundary, and dq against the joint limits.
+// both constraint forms, every solver plugin: qp and lsi linear, sqp nonlinear, ipopt both;
+// planar_nlink and steady_hand). After every cycle q += dq and the robot's TRUE forward
+// kinematics is checked against every forbidden boundary, and dq against the joint limits.
 //
 // The bound. The controller guarantees the hard constraints on the linearised state
 // p(q) + J(q) dq to kFeasibilityTolerance (1e-9). The true tip is p(q + dq) = p(q) + J dq + r
@@ -241,6 +241,14 @@ TEST(FailSafeProperty, LinearFormWithLsiNeverCrossesAHardBoundOnTheTrueKinematic
 }
 TEST(FailSafeProperty, NonlinearFormWithSqpNeverCrossesAHardBoundOnTheTrueKinematics) {
   (void)run("sqp", "nonlinear", 400, 50, 13);
+}
+// Ipopt takes tens of milliseconds per cycle here (it is not a 1 kHz solver): 500 cycles of
+// each form, on the same robots and fixtures.
+TEST(FailSafeProperty, NonlinearFormWithIpoptNeverCrossesAHardBoundOnTheTrueKinematics) {
+  (void)run("ipopt", "nonlinear", 10, 50, 14);
+}
+TEST(FailSafeProperty, LinearFormWithIpoptNeverCrossesAHardBoundOnTheTrueKinematics) {
+  (void)run("ipopt", "linear", 10, 50, 15);
 }
 
 }  // namespace
