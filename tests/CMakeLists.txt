@@ -32,6 +32,8 @@ vfkit_core_test(plugin_registry_test LINK ${CMAKE_DL_LIBS}
 vfkit_core_test(cli_test LINK nlohmann_json::nlohmann_json DEPENDS vfkit qp lsi sqp steady_hand follow_curve port follow_input)
 vfkit_core_test(controller_test LINK vfkit_test_support
   DEPENDS planar_nlink stay_on_point follow_input qp)
+vfkit_core_test(fixture_errors_test LINK vfkit_test_support
+  DEPENDS planar_nlink stay_on_point move_along_line stay_above_plane follow_input qp)
 vfkit_core_test(failsafe_test
   DEPENDS planar_nlink stay_on_point follow_input qp lsi sqp nan_arm scripted_solver)
 vfkit_core_test(failsafe_property_test

@@ -24,15 +24,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <numbers>
 #include <string>
 #include <vector>
 
 #include <allocation_counter.h>
 #include <vfkit/controller.h>
-#include <vfkit/polytope.h>
+#include <vfkit/fixture_errors.h>
 #include <vfkit/runner.h>
-
-#include "task_frames.h"  // core/src: the evaluator builds its own frames, as the runner does
 
 namespace vfkit {
 namespace {
@@ -49,75 +48,35 @@ long resident_kb() {
   return read == 3 ? (pages_resident - pages_shared) * 4 : -1;
 }
 
-// The true error of each constrained fixture at q, with its own robot, frames and primitives
-// (never the controller's), as the runner's evaluator.
-struct TrueErrors {
-  PluginPtr<Robot> robot;
-  std::vector<std::unique_ptr<TaskFrame>> frames;
-  std::vector<FrameState> states;
-  struct Entry {
-    PluginPtr<Primitive> primitive;
-    int frame = 0;
-    double enforced = 0.0;  // the boundary the linear form enforces (region units)
-  };
-  std::vector<Entry> entries;  // constrained fixtures only
-  UserCommand idle;
-
-  TrueErrors(const Assembly& a, const PluginRegistry& registry) {
-    const ParamContext context{a.base_dir};
-    robot = registry.create_robot(a.robot.plugin, a.robot.params, context);
-    for (const FrameSpec& spec : a.frames) {
-      frames.push_back(make_task_frame(spec));
-      states.emplace_back();
-      frames.back()->configure(*robot, states.back());
-    }
-    idle.period = a.period;
-    for (const FixtureSpec& spec : a.fixtures) {
-      if (spec.constraint.form.empty()) continue;
-      Entry e;
-      for (std::size_t k = 0; k < a.frames.size(); ++k) {
-        if (a.frames[k].name == spec.frame) e.frame = static_cast<int>(k);
-      }
-      e.primitive = registry.create_primitive(spec.primitive, spec.params, context);
-      const double limit = std::max(spec.constraint.limit, spec.constraint.preferred);
-      const ErrorShape shape = e.primitive->shape();
-      e.enforced = shape == ErrorShape::polygon
-                       ? limit * circumradius(polygon_normals(spec.constraint.hyperplanes))
-                   : shape == ErrorShape::sphere
-                       ? limit * circumradius(sphere_normals(spec.constraint.hyperplanes))
-                       : limit;
-      entries.push_back(std::move(e));
-    }
-  }
-
-  // Writes one error per constrained fixture; false if the kinematics failed.
-  bool evaluate(const VectorX& q, double* errors) noexcept {
-    if (!robot->set_configuration(q)) return false;
-    for (std::size_t i = 0; i < frames.size(); ++i) {
-      if (!frames[i]->update(*robot, states[i])) return false;
-    }
-    for (std::size_t i = 0; i < entries.size(); ++i) {
-      Entry& e = entries[i];
-      if (!e.primitive->update(states[static_cast<std::size_t>(e.frame)], idle)) return false;
-      ErrorValue value;
-      e.primitive->error(Vector6::Zero(), value);
-      const int dim = error_dimension(e.primitive->shape());
-      errors[i] =
-          e.primitive->shape() == ErrorShape::halfspace ? value.e[0] : value.e.head(dim).norm();
-    }
-    return true;
-  }
-};
-
 TEST(Soak, PortAndPathOverAMillionCyclesNoDriftNoGrowthNoAllocation) {
   PluginRegistry registry;
   const Assembly assembly = load_assembly(VFKIT_SOURCE_DIR "/configs/port_and_path.json");
   ASSERT_EQ(assembly.solver.plugin, "qp");
   const Scenario scenario = parse_scenario(assembly);
   Controller controller(assembly, registry);
-  TrueErrors truth(assembly, registry);
-  const int n_fix = static_cast<int>(truth.entries.size());
+  // The true errors, on the evaluator's own robot (as `vfkit run` measures them).
+  FixtureErrors truth(assembly, registry);
+  std::vector<int> constrained;  // fixture indices
+  for (int i = 0; i < truth.size(); ++i) {
+    if (truth.constrained(i)) constrained.push_back(i);
+  }
+  const int n_fix = static_cast<int>(constrained.size());
   ASSERT_EQ(n_fix, 2);  // path and port, both linear
+  auto fixture_name = [&](int k) -> const std::string& {
+    return assembly.fixtures[static_cast<std::size_t>(constrained[static_cast<std::size_t>(k)])]
+        .name;
+  };
+  // The boundary the linear form enforces, from the polygon's geometry (independent of the
+  // evaluator's enforced()): the limit times 1 / cos(pi / N), the N-gon's circumradius.
+  std::vector<double> enforced;
+  for (int i : constrained) {
+    const ConstraintSpec& c = assembly.fixtures[static_cast<std::size_t>(i)].constraint;
+    ASSERT_EQ(c.form, "linear");
+    ASSERT_EQ(truth.shape(i), ErrorShape::polygon);
+    enforced.push_back(std::max(c.limit, c.preferred) / std::cos(std::numbers::pi / c.hyperplanes));
+    EXPECT_NEAR(truth.enforced(i), enforced.back(), 1e-15);
+  }
+  std::vector<double> all_errors(static_cast<std::size_t>(truth.size()));
 
   const double period = assembly.period;
   const int half = static_cast<int>(std::lround(scenario.duration / period));  // 8300
@@ -154,14 +113,19 @@ TEST(Soak, PortAndPathOverAMillionCyclesNoDriftNoGrowthNoAllocation) {
     const CycleResult r = controller.step(q, wrench, dq);
     ++status_count[static_cast<std::size_t>(r.status)];
     q += dq;
-    if (!truth.evaluate(q, errors.data())) {
+    if (!truth.evaluate(q, all_errors)) {
       ++kinematics_failures;
       return;
     }
     for (int i = 0; i < n_fix; ++i) {
+      errors[static_cast<std::size_t>(i)] =
+          all_errors[static_cast<std::size_t>(constrained[static_cast<std::size_t>(i)])];
+      if (std::isnan(errors[static_cast<std::size_t>(i)])) ++kinematics_failures;
+    }
+    for (int i = 0; i < n_fix; ++i) {
       const std::size_t u = static_cast<std::size_t>(i);
       worst_error[u] = std::max(worst_error[u], errors[u]);
-      worst_excess[u] = std::max(worst_excess[u], errors[u] - truth.entries[u].enforced);
+      worst_excess[u] = std::max(worst_excess[u], errors[u] - enforced[u]);
       period_max(i, k / cycle_len) = std::max(period_max(i, k / cycle_len), errors[u]);
     }
     if (k < kWindow) {
@@ -189,8 +153,7 @@ TEST(Soak, PortAndPathOverAMillionCyclesNoDriftNoGrowthNoAllocation) {
   EXPECT_EQ(status_count[static_cast<std::size_t>(CycleStatus::ok)], total);
   EXPECT_EQ(kinematics_failures, 0);
   for (int i = 0; i < n_fix; ++i) {
-    EXPECT_LE(worst_excess[static_cast<std::size_t>(i)], tolerance)
-        << assembly.fixtures[static_cast<std::size_t>(i)].name;
+    EXPECT_LE(worst_excess[static_cast<std::size_t>(i)], tolerance) << fixture_name(i);
   }
   // No drift of the constraints: the largest true error of the first and of the last 10^4
   // cycles (the same phase of the profile), and of every full period after the first (the
@@ -204,7 +167,7 @@ TEST(Soak, PortAndPathOverAMillionCyclesNoDriftNoGrowthNoAllocation) {
   }
   double period_spread[2] = {0, 0};
   for (int i = 0; i < n_fix; ++i) {
-    const std::string& name = assembly.fixtures[static_cast<std::size_t>(i)].name;
+    const std::string& name = fixture_name(i);
     EXPECT_LE(max_last[i], max_first[i] + 1e-8) << name;
     for (long p = 2; p < periods; ++p) {
       period_spread[i] = std::max(period_spread[i], std::abs(period_max(i, p) - period_max(i, 1)));
@@ -243,9 +206,8 @@ TEST(Soak, PortAndPathOverAMillionCyclesNoDriftNoGrowthNoAllocation) {
     std::printf(
         "[soak] %s: worst true error %.9g m (enforced %.9g m, excess %.3g m); max over the first "
         "10^4 cycles %.9g, the last %.9g; per-period max spread %.3g m\n",
-        assembly.fixtures[static_cast<std::size_t>(i)].name.c_str(), worst_error[i],
-        truth.entries[static_cast<std::size_t>(i)].enforced, worst_excess[i], max_first[i],
-        max_last[i], period_spread[i]);
+        fixture_name(i).c_str(), worst_error[i], enforced[static_cast<std::size_t>(i)],
+        worst_excess[i], max_first[i], max_last[i], period_spread[i]);
   }
   std::printf(
       "[soak] q at the start of a period: moved %.3g (rad or m) from period 1 to %ld in the "

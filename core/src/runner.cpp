@@ -10,8 +10,7 @@
 #include <ostream>
 #include <sstream>
 
-#include "task_frames.h"
-#include "vfkit/polytope.h"
+#include "vfkit/fixture_errors.h"
 
 namespace vfkit {
 
@@ -338,71 +337,13 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // Cap on the trace (doubles): 50 million, 400 MB.
 constexpr double kMaxTraceValues = 5e7;
 
-// Measures the true geometric error of every constrained fixture at a configuration with its
-// own robot, frames and primitives (never the controller's, whose warm starts it would
-// disturb).
-struct Evaluator {
-  struct Entry {
-    PluginPtr<Primitive> primitive;  // null: unconstrained fixture
-    int frame = 0;
-    bool halfspace = false;
-  };
-  PluginPtr<Robot> robot;
-  std::vector<std::unique_ptr<TaskFrame>> frames;
-  std::vector<FrameState> states;
-  std::vector<Entry> entries;
-  UserCommand idle;
-
-  void build(const Assembly& a, const PluginRegistry& registry) {
-    const ParamContext context{a.base_dir};
-    robot = registry.create_robot(a.robot.plugin, a.robot.params, context);
-    for (const FrameSpec& spec : a.frames) {
-      frames.push_back(make_task_frame(spec));
-      states.emplace_back();
-      frames.back()->configure(*robot, states.back());
-    }
-    idle.period = a.period;
-    for (const FixtureSpec& spec : a.fixtures) {
-      Entry e;
-      for (std::size_t k = 0; k < a.frames.size(); ++k) {
-        if (a.frames[k].name == spec.frame) e.frame = static_cast<int>(k);
-      }
-      if (!spec.constraint.form.empty()) {
-        e.primitive = registry.create_primitive(spec.primitive, spec.params, context);
-        e.halfspace = e.primitive->shape() == ErrorShape::halfspace;
-      }
-      entries.push_back(std::move(e));
-    }
-  }
-
-  // Writes the true error of each fixture (NaN if unconstrained or not computable). Returns
-  // false if the kinematics failed.
-  bool evaluate(const VectorX& q, std::vector<double>& errors) noexcept {
-    std::fill(errors.begin(), errors.end(), kNaN);
-    if (!robot->set_configuration(q)) return false;
-    for (std::size_t i = 0; i < frames.size(); ++i) {
-      if (!frames[i]->update(*robot, states[i])) return false;
-    }
-    for (std::size_t i = 0; i < entries.size(); ++i) {
-      Entry& e = entries[i];
-      if (!e.primitive) continue;
-      if (!e.primitive->update(states[static_cast<std::size_t>(e.frame)], idle)) continue;
-      ErrorValue value;
-      e.primitive->error(Vector6::Zero(), value);
-      const int dim = error_dimension(e.primitive->shape());
-      errors[i] = e.halfspace ? value.e[0] : value.e.head(dim).norm();
-    }
-    return true;
-  }
-};
-
 }  // namespace
 
 struct Runner::Impl {
   Assembly assembly;
   Scenario scenario;
   std::unique_ptr<Controller> controller;
-  Evaluator evaluator;
+  std::unique_ptr<FixtureErrors> evaluator;  // the true errors, on its own robot
   Trace trace;
   int cycles = 0;
   int input_frame = -1;
@@ -476,7 +417,7 @@ void Runner::Impl::layout() {
 // Updates the per-fixture statistics with the true errors at `at` and returns the worst
 // excess over a hard boundary there (0 if none beyond the tolerance).
 double Runner::Impl::record_errors(const VectorX& at) noexcept {
-  const bool ok = evaluator.evaluate(at, errors);
+  const bool ok = evaluator->evaluate(at, errors);
   const double tol = scenario.tolerance;
   double worst = ok ? 0.0 : std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < constrained.size(); ++k) {
@@ -521,7 +462,7 @@ Runner::Runner(const Assembly& assembly, const PluginRegistry& registry, double 
   s.scenario = parse_scenario(assembly, duration_override);
   s.controller = std::make_unique<Controller>(assembly, registry);
   try {
-    s.evaluator.build(assembly, registry);
+    s.evaluator = std::make_unique<FixtureErrors>(assembly, registry);
   } catch (const InputError& e) {
     throw e.in_file(label_of(assembly));
   }
@@ -553,18 +494,10 @@ Runner::Runner(const Assembly& assembly, const PluginRegistry& registry, double 
     summary.soft = f.constraint.soft();
     summary.preferred = f.constraint.preferred;
     summary.limit = std::max(f.constraint.limit, f.constraint.preferred);
-    summary.enforced = summary.limit;
-    const ErrorShape shape = s.evaluator.entries[i].primitive
-                                 ? s.evaluator.entries[i].primitive->shape()
-                                 : ErrorShape::none;
-    if (f.constraint.form == "linear" && shape != ErrorShape::halfspace) {
-      summary.hyperplanes = f.constraint.hyperplanes;
-      const double factor = shape == ErrorShape::polygon
-                                ? circumradius(polygon_normals(f.constraint.hyperplanes))
-                                : circumradius(sphere_normals(f.constraint.hyperplanes));
-      summary.enforced = summary.limit * factor;
-    } else if (f.constraint.form == "linear") {
-      summary.hyperplanes = 1;
+    summary.enforced = s.evaluator->enforced(static_cast<int>(i));
+    const ErrorShape shape = s.evaluator->shape(static_cast<int>(i));
+    if (f.constraint.form == "linear") {
+      summary.hyperplanes = shape == ErrorShape::halfspace ? 1 : f.constraint.hyperplanes;
     }
     s.fixtures.push_back(summary);
   }
@@ -607,9 +540,8 @@ const Trace& Runner::run(const std::function<void(const RunProgress&)>& progress
   auto last_report = Clock::now();
 
   double violation = s.record_errors(s.q);
-  Vector3 p_input = s.input_frame >= 0
-                        ? s.evaluator.states[static_cast<std::size_t>(s.input_frame)].p_base
-                        : Vector3::Zero();
+  Vector3 p_input =
+      s.input_frame >= 0 ? s.evaluator->frame_state(s.input_frame).p_base : Vector3::Zero();
   const auto& reports = controller.fixture_reports();
   for (int k = 0; k < s.cycles; ++k) {
     double* row =
@@ -622,13 +554,13 @@ const Trace& Runner::run(const std::function<void(const RunProgress&)>& progress
     for (int j = 0; j < dof; ++j) row[s.c_q + j] = s.q[j];
     for (int j = 0; j < 6; ++j) row[s.c_wrench + j] = wrench[j];
     for (std::size_t f = 0; f < a.frames.size(); ++f) {
-      const Vector3& p = s.evaluator.states[f].p_base;  // true state at q (this row)
+      const Vector3& p =
+          s.evaluator->frame_state(static_cast<int>(f)).p_base;  // true state at q (this row)
       for (int j = 0; j < 3; ++j) row[s.c_frames + 3 * static_cast<int>(f) + j] = p[j];
     }
     // Step 1 of the controller, for the record: the desired increment of the input frame.
-    const Matrix3 R = s.input_frame >= 0
-                          ? s.evaluator.states[static_cast<std::size_t>(s.input_frame)].R_base
-                          : Matrix3::Identity();
+    const Matrix3 R =
+        s.input_frame >= 0 ? s.evaluator->frame_state(s.input_frame).R_base : Matrix3::Identity();
     Vector3 dp = a.input.force_gain * a.period * (R * wrench.head<3>());
     if (dp.norm() > a.input.max_translation) dp *= a.input.max_translation / dp.norm();
     for (int j = 0; j < 3; ++j) row[s.c_desired + j] = dp[j];
@@ -656,7 +588,7 @@ const Trace& Runner::run(const std::function<void(const RunProgress&)>& progress
     s.q = s.q_next;
     violation = s.record_errors(s.q);
     if (s.input_frame >= 0) {
-      const Vector3& p = s.evaluator.states[static_cast<std::size_t>(s.input_frame)].p_base;
+      const Vector3& p = s.evaluator->frame_state(s.input_frame).p_base;
       for (int j = 0; j < 3; ++j) row[s.c_actual + j] = p[j] - p_input[j];
       p_input = p;
     }

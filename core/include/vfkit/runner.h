@@ -29,9 +29,10 @@
 ///                                              row, `#` comments).
 ///
 /// The true error of every constrained fixture is measured after each step on the robot's
-/// forward kinematics at the new q, by a separate evaluator (its own robot, task frames and
-/// primitive instances, so the controller's warm-start state is never touched): the
-/// primitive's update() on the new frame state, then error(0), the nominal error of Table I.
+/// forward kinematics at the new q, by a separate evaluator (FixtureErrors, fixture_errors.h:
+/// its own robot, task frames and primitive instances, so the controller's warm-start state is
+/// never touched): the primitive's update() on the new frame state, then error(0), the nominal
+/// error of Table I.
 
 #include <filesystem>
 #include <functional>

@@ -1,0 +1,59 @@
+#pragma once
+/// @file fixture_errors.h
+/// The true geometric error of each fixture of an assembly at a joint configuration, measured
+/// on the robot's forward kinematics: what `vfkit run` records after every step and checks
+/// against each fixture's boundary, and what a test or an embedding simulation needs to judge
+/// a controller from outside.
+///
+/// The evaluator owns its own robot, task frames and primitive instances, built from the
+/// assembly with the same plugins as the controller, so it never touches a controller's
+/// warm-start or geometry state. The error is the primitive's nominal error of Table I:
+/// update() on the frame state at q, then error(0); its norm for the regions (point, line,
+/// direction), the signed value for a half-space.
+
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "vfkit/assembly.h"
+#include "vfkit/plugin_registry.h"
+#include "vfkit/primitive.h"
+#include "vfkit/task_frame.h"
+
+namespace vfkit {
+
+class FixtureErrors {
+ public:
+  /// Loads the robot and the constrained fixtures' primitives. Throws InputError (a parameter
+  /// path, without the file) or PluginError.
+  FixtureErrors(const Assembly& assembly, const PluginRegistry& registry);
+  ~FixtureErrors();
+  FixtureErrors(const FixtureErrors&) = delete;
+  FixtureErrors& operator=(const FixtureErrors&) = delete;
+
+  /// Number of fixtures of the assembly (constrained or not).
+  int size() const noexcept;
+  /// True if fixture `index` has a constraint (an error to measure).
+  bool constrained(int index) const noexcept;
+  /// The error shape of a constrained fixture's primitive (ErrorShape::none if unconstrained).
+  ErrorShape shape(int index) const noexcept;
+  /// The boundary the fixture's constraint enforces on the true error (region units): the
+  /// limit (the larger of `limit` and `preferred`), times the circumradius of the linear
+  /// form's polytope for a region (its vertices reach that far); the limit itself for the
+  /// nonlinear form and for a half-space. 0 for an unconstrained fixture.
+  double enforced(int index) const noexcept;
+
+  /// Writes the error of each fixture at q into `errors` (size(); NaN where the fixture is
+  /// unconstrained or its primitive cannot compute its geometry). Returns false, with every
+  /// error NaN, if the robot or a task frame fails at q. Real-time safe: noexcept, no
+  /// allocation.
+  bool evaluate(const Eigen::Ref<const VectorX>& q, std::span<double> errors) noexcept;
+  /// The state of task frame `index` (assembly order) at the q of the last evaluate().
+  const FrameState& frame_state(int index) const noexcept;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace vfkit

@@ -1,0 +1,102 @@
+#include "vfkit/fixture_errors.h"
+
+#include <algorithm>
+#include <limits>
+#include <string>
+
+#include "task_frames.h"
+#include "vfkit/polytope.h"
+
+namespace vfkit {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+}  // namespace
+
+struct FixtureErrors::Impl {
+  struct Entry {
+    PluginPtr<Primitive> primitive;  // null: unconstrained fixture
+    int frame = 0;
+    double enforced = 0.0;
+  };
+  PluginPtr<Robot> robot;
+  std::vector<std::unique_ptr<TaskFrame>> frames;
+  std::vector<FrameState> states;
+  std::vector<Entry> entries;
+  UserCommand idle;
+};
+
+FixtureErrors::FixtureErrors(const Assembly& a, const PluginRegistry& registry)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& s = *impl_;
+  const ParamContext context{a.base_dir};
+  s.robot = registry.create_robot(a.robot.plugin, a.robot.params, context);
+  for (const FrameSpec& spec : a.frames) {
+    s.frames.push_back(make_task_frame(spec));
+    s.states.emplace_back();
+    s.frames.back()->configure(*s.robot, s.states.back());
+  }
+  s.idle.period = a.period;
+  for (const FixtureSpec& spec : a.fixtures) {
+    Impl::Entry e;
+    for (std::size_t k = 0; k < a.frames.size(); ++k) {
+      if (a.frames[k].name == spec.frame) e.frame = static_cast<int>(k);
+    }
+    const ConstraintSpec& c = spec.constraint;
+    if (!c.form.empty()) {
+      e.primitive = registry.create_primitive(spec.primitive, spec.params, context);
+      const double limit = std::max(c.limit, c.preferred);
+      const ErrorShape shape = e.primitive->shape();
+      e.enforced = limit;
+      if (c.form == "linear" && shape != ErrorShape::halfspace) {
+        e.enforced *= shape == ErrorShape::polygon ? circumradius(polygon_normals(c.hyperplanes))
+                                                   : circumradius(sphere_normals(c.hyperplanes));
+      }
+    }
+    s.entries.push_back(std::move(e));
+  }
+}
+
+FixtureErrors::~FixtureErrors() = default;
+
+int FixtureErrors::size() const noexcept { return static_cast<int>(impl_->entries.size()); }
+
+bool FixtureErrors::constrained(int index) const noexcept {
+  return impl_->entries[static_cast<std::size_t>(index)].primitive != nullptr;
+}
+
+ErrorShape FixtureErrors::shape(int index) const noexcept {
+  const auto& p = impl_->entries[static_cast<std::size_t>(index)].primitive;
+  return p ? p->shape() : ErrorShape::none;
+}
+
+double FixtureErrors::enforced(int index) const noexcept {
+  return impl_->entries[static_cast<std::size_t>(index)].enforced;
+}
+
+bool FixtureErrors::evaluate(const Eigen::Ref<const VectorX>& q,
+                             std::span<double> errors) noexcept {
+  Impl& s = *impl_;
+  std::fill(errors.begin(), errors.end(), kNaN);
+  if (!s.robot->set_configuration(q)) return false;
+  for (std::size_t i = 0; i < s.frames.size(); ++i) {
+    if (!s.frames[i]->update(*s.robot, s.states[i])) return false;
+  }
+  for (std::size_t i = 0; i < s.entries.size() && i < errors.size(); ++i) {
+    Impl::Entry& e = s.entries[i];
+    if (!e.primitive) continue;
+    if (!e.primitive->update(s.states[static_cast<std::size_t>(e.frame)], s.idle)) continue;
+    ErrorValue value;
+    e.primitive->error(Vector6::Zero(), value);
+    const ErrorShape shape = e.primitive->shape();
+    errors[i] =
+        shape == ErrorShape::halfspace ? value.e[0] : value.e.head(error_dimension(shape)).norm();
+  }
+  return true;
+}
+
+const FrameState& FixtureErrors::frame_state(int index) const noexcept {
+  return impl_->states[static_cast<std::size_t>(index)];
+}
+
+}  // namespace vfkit
