@@ -24,6 +24,48 @@ TEST(Lsi, SolveAllocatesNothing) {
   }
 }
 
+// The problem on which lsi's NNLS once stopped short (its safeguard refused a column and no
+// other could enter) and lsi said optimal for an x violating row 1 by 23: the input
+// tests/fuzz/regressions/qp_solver/lsi_optimal_but_infeasible_scale10 decoded. In y = x / 10
+// (the fuzz target poses it at scale 10: H / 100, g / 10, bounds and right-hand sides x 10) it
+// has two variables and a slack s of row 0, and it is infeasible: row 0 with s <= 1/64 needs
+// y0 + y1 >= 1.75, so row 1 is -1.9375 (y0 + y1) <= -3.39 < -0.78125, its lower side.
+Problem infeasible_where_nnls_stops_short() {
+  constexpr double kInf = kInfinity, s = 10.0;
+  Problem p;
+  p.resize(ProblemShape{.n_dq = 2, .n_slack = 1, .m_linear = 3, .m_nonlinear = 0});
+  p.H << 1.30048828125, -0.1953125, 0, -0.1953125, 1.210400390625, 0, 0, 0, 0.01;
+  p.H /= s * s;
+  p.g << -7.75 / s, -7.75 / s, 0.0;
+  p.A << -0.0625, -0.0625, -1, -1.9375, -1.9375, 0, -0.390625, -1.9375, 0;
+  p.lbA << -kInf, -0.78125 * s, 0.5 * s;
+  p.ubA << -0.125 * s, 2.4375 * s, 0.5 * s;
+  p.lb << -kInf, -kInf, 0.0;
+  p.ub << kInf, kInf, 0.015625 * s;
+  p.slacks = {SlackLink{0, false}};
+  return p;
+}
+
+TEST(Lsi, NeverCallsOptimalAPointThatViolatesAConstraint) {
+  PluginRegistry registry;
+  const Problem p = infeasible_where_nnls_stops_short();
+  // A second solver agrees with the proof above.
+  auto qp = registry.create_solver("qp", Json::object(), {});
+  qp->configure(p.shape);
+  VectorX y = VectorX::Zero(3);
+  ASSERT_EQ(qp->solve(p, y).status, SolverStatus::infeasible);
+
+  auto lsi = registry.create_solver("lsi", Json::object(), {});
+  lsi->configure(p.shape);
+  VectorX x = VectorX::Zero(3);
+  const SolveInfo info = lsi->solve(p, x);
+  // Infeasible is the right answer; a reported failure (its self-check finding the point NNLS
+  // gives infeasible) is allowed; optimal is wrong.
+  EXPECT_TRUE(info.status == SolverStatus::infeasible ||
+              info.status == SolverStatus::numerical_error)
+      << to_string(info.status) << ", violation " << p.linear_violation(x);
+}
+
 TEST(Lsi, RejectsNonlinearConstraintsAtConfigure) {
   PluginRegistry registry;
   auto solver = registry.create_solver("lsi", Json::object(), {});
