@@ -217,6 +217,81 @@ TEST(Controller, StartingInTheSafetyRegionPullsBackInsteadOfFailing) {
   EXPECT_LT(after, before - 1e-4);  // the stiff slack pulled the tip toward the preferred region
 }
 
+// The 3-link arm with joint limits +-2.8 rad and only the user's input: joint 0 has been
+// pushed 0.2 rad past its upper limit.
+struct BeyondALimit {
+  Built built{[] {
+    Json doc = point_assembly(kHardLinear);
+    doc["robot"]["params"]["joint_limits"] = {2.8};
+    doc["fixtures"].erase(0);  // follow_input alone
+    doc["bounds"] = {{"max_joint_step", {0.05}}, {"joint_limits", true}};
+    return doc;
+  }()};
+  VectorX q = (VectorX(3) << 3.0, 0.5, 0.4).finished();
+};
+
+TEST(Controller, AJointPastItsLimitIsNotDrivenBackWithoutInput) {
+  BeyondALimit arm;
+  VectorX dq(3);
+  const CycleResult r = arm.built.controller->step(arm.q, Vector6::Zero(), dq);
+  ASSERT_EQ(r.status, CycleStatus::ok) << r.reason;
+  EXPECT_LE(dq.lpNorm<Eigen::Infinity>(), 1e-12);  // no input: hold still, not jump 0.2 rad
+}
+
+TEST(Controller, AJointPastItsLimitMayMoveBackButNeverFurtherOut) {
+  BeyondALimit arm;
+  Controller& c = *arm.built.controller;
+  VectorX dq(3);
+  // Joint 0 turns the whole arm about the base z axis: a push along z x p (p the tip) would
+  // open it further, the opposite push closes it.
+  const Vector3 p = planar_tip({arm.q[0], arm.q[1], arm.q[2]});
+  const Vector3 opening = Vector3(-p.y(), p.x(), 0.0).normalized();
+  for (const double sign : {1.0, -1.0}) {
+    Vector6 w = Vector6::Zero();
+    w.head<3>() = sign * 5.0 * opening;
+    const CycleResult r = c.step(arm.q, w, dq);
+    ASSERT_EQ(r.status, CycleStatus::ok) << r.reason;
+    EXPECT_LE(dq[0], 1e-12) << "sign " << sign;  // never further beyond 2.8 rad
+    EXPECT_GE(dq[0], -0.05 - 1e-12);             // back by at most one step
+    if (sign < 0.0) {
+      EXPECT_LT(dq[0], -1e-3);  // a push inwards moves it back
+    }
+  }
+}
+
+TEST(Controller, AStartOutsideTheJointLimitsIsAnInputError) {
+  Json doc = point_assembly(kHardLinear);
+  doc["robot"]["params"]["joint_limits"] = {2.8};
+  doc["robot"]["q0"] = {0.3, -2.9, 0.4};
+  EXPECT_EQ(build_error(doc),
+            "test.json: robot.q0[1]: expected a configuration within the robot's joint limits, got "
+            "-2.9 for joint 1 ('joint2'), whose limits are [-2.8, 2.8]");
+  doc["bounds"]["joint_limits"] = false;  // limits off: any start
+  EXPECT_EQ(build_error(doc), "no error");
+}
+
+TEST(Controller, AProblemTooLargeToHoldIsAnInputErrorNotAnAllocationFailure) {
+  // 8 soft fixtures of 256 faces (a slack per face) on a 1000-joint arm: n = 3048 variables,
+  // m = 2048 rows, (n + m) n = 15.5 million entries in H and A, past the 8.4 million cap.
+  Json doc = point_assembly({{"form", "linear"},
+                             {"hyperplanes", 256},
+                             {"preferred", 0.001},
+                             {"limit", 0.002},
+                             {"slack_weight", 1.0}});
+  doc["robot"]["params"]["links"] = std::vector<double>(1000, 0.001);
+  doc["robot"].erase("q0");
+  const Json point = doc["fixtures"][0];
+  for (int i = 1; i < 8; ++i) {
+    Json f = point;
+    f["name"] = "point" + std::to_string(i);
+    doc["fixtures"].push_back(f);
+  }
+  EXPECT_EQ(build_error(doc),
+            "test.json: fixtures: expected a problem of at most 8388608 entries in H and A, "
+            "(n + m) n, got n = 3048 variables (1000 joints, 2048 slacks) and m = 2048 rows: "
+            "fewer fixtures, fewer hyperplanes or the nonlinear form");
+}
+
 TEST(Controller, BuildErrorsNameTheFileAndTheJsonPath) {
   Json doc = point_assembly(kHardLinear);
   doc["fixtures"][0]["params"].erase("point");

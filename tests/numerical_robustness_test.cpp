@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -110,6 +111,9 @@ TEST(NumericalRobustness, NearSingularConfigurationsExtremeRadiiAndWeightsStayFi
   const std::vector<std::vector<double>> steady_q = {
       {0, 0, 0, 0, 0, 0, 0}, {0.05, -0.05, 0.05, 0.5236, -0.5236, 3.14159, -0.025}};
   int cases = 0, ok = 0;
+  // ok cycles per solver and fixture weight, of 20 per case: a solver that fails a whole
+  // weight class must show here, not vanish in a total.
+  std::map<std::string, std::map<double, std::pair<int, int>>> tally;
   for (const char* solver_form : {"qp:linear", "lsi:linear", "sqp:nonlinear"}) {
     const std::string sf = solver_form;
     const std::string solver = sf.substr(0, sf.find(':')), form = sf.substr(sf.find(':') + 1);
@@ -117,24 +121,44 @@ TEST(NumericalRobustness, NearSingularConfigurationsExtremeRadiiAndWeightsStayFi
       for (const double weight : {1e-6, 1.0, 1e6}) {
         for (const bool soft : {false, true}) {
           const double preferred = radius, limit = soft ? 2.0 * radius : radius;
-          for (const auto& q : planar_q) {
-            ok += run(
-                {"planar_nlink", planar, "tip", q, solver, form, preferred, limit, weight, weight},
-                registry);
+          auto count = [&](int ok_cycles) {
+            ok += ok_cycles;
             ++cases;
+            tally[solver][weight].first += ok_cycles;
+            tally[solver][weight].second += 20;
+          };
+          for (const auto& q : planar_q) {
+            count(run(
+                {"planar_nlink", planar, "tip", q, solver, form, preferred, limit, weight, weight},
+                registry));
           }
           for (const auto& q : steady_q) {
-            ok += run({"steady_hand", Json::object(), "tool_tip", q, solver, form, preferred, limit,
+            count(run({"steady_hand", Json::object(), "tool_tip", q, solver, form, preferred, limit,
                        weight, 1.0 / weight},
-                      registry);
-            ++cases;
+                      registry));
           }
         }
       }
     }
   }
   std::printf("[robustness] %d cases x 20 cycles, %d ok cycles\n", cases, ok);
+  for (const auto& [solver, by_weight] : tally) {
+    for (const auto& [weight, counts] : by_weight) {
+      std::printf("[robustness] %-4s weight %-6g ok %3d of %3d\n", solver.c_str(), weight,
+                  counts.first, counts.second);
+    }
+  }
   EXPECT_GT(ok, cases * 20 / 2);  // most cycles succeed: the test is not vacuous
+  // Per weight class (last run: qp 400 / 400 in each, lsi 360-389, sqp 280-340). qp must
+  // finish every cycle: before the damping became relative to the weights it failed all 400
+  // at weight 1e6 (an absolute 1e-8 left the null space 1e-14 below the task directions).
+  for (const double weight : {1e-6, 1.0, 1e6}) {
+    EXPECT_EQ(tally["qp"][weight].first, tally["qp"][weight].second) << "weight " << weight;
+    EXPECT_GE(tally["lsi"][weight].first, tally["lsi"][weight].second * 85 / 100)
+        << "weight " << weight;
+    EXPECT_GE(tally["sqp"][weight].first, tally["sqp"][weight].second * 65 / 100)
+        << "weight " << weight;
+  }
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 #include "task_frames.h"
 #include "vfkit/polytope.h"
@@ -30,6 +31,9 @@ const char* to_string(CycleStatus status) noexcept {
 }
 
 namespace {
+
+// (n + m) n, the entries of H and A together: 8.4 million doubles, 64 MiB per copy.
+constexpr long long kMaxProblemEntries = 8388608;
 
 // A solution may exceed a hard bound by this much (m or rad) and still count as satisfying it:
 // well above solver round-off at the radians scale, far below the robots' resolution (10 um).
@@ -119,6 +123,13 @@ void Controller::Impl::build(const PluginRegistry& registry) {
   for (int j = 0; j < dof; ++j) {
     q0[j] = assembly.robot.q0.empty() ? std::clamp(0.0, q_lower[j], q_upper[j])
                                       : assembly.robot.q0[static_cast<std::size_t>(j)];
+    if (assembly.bounds.joint_limits && !(q0[j] >= q_lower[j] && q0[j] <= q_upper[j])) {
+      std::ostringstream msg;
+      msg << "expected a configuration within the robot's joint limits, got " << q0[j]
+          << " for joint " << j << " ('" << robot->joint_names()[static_cast<std::size_t>(j)]
+          << "'), whose limits are [" << q_lower[j] << ", " << q_upper[j] << "]";
+      throw InputError("robot.q0[" + std::to_string(j) + "]", msg.str());
+    }
   }
 
   const std::vector<double>& max_step = assembly.bounds.max_joint_step;
@@ -242,6 +253,18 @@ void Controller::Impl::size_problem() {
     f.first_slack = shape.n_slack;
     shape.n_slack += f.slacks;
   }
+  // H and A are dense and every solver keeps a few copies: refuse a problem whose size (a
+  // small file can ask for 16 soft fixtures of 256 faces on a 1000-joint arm) would exhaust
+  // memory, with a message instead of std::bad_alloc or the machine swapping.
+  const long long n = shape.n(), m = shape.m_linear + shape.m_nonlinear;
+  if ((n + m) * n > kMaxProblemEntries) {
+    std::ostringstream msg;
+    msg << "expected a problem of at most " << kMaxProblemEntries
+        << " entries in H and A, (n + m) n, got n = " << n << " variables (" << dof << " joints, "
+        << shape.n_slack << " slacks) and m = " << m
+        << " rows: fewer fixtures, fewer hyperplanes or the nonlinear form";
+    throw InputError("fixtures", msg.str());
+  }
   problem.resize(shape);
   problem.nonlinear = shape.m_nonlinear > 0 ? this : nullptr;
   for (const Fixture& f : fixtures) {
@@ -295,7 +318,6 @@ void Controller::Impl::assemble(const Eigen::Ref<const VectorX>& q) noexcept {
   auto H = problem.H.topLeftCorner(n, n);
   auto g = problem.g.head(n);
   H.setZero();
-  H.diagonal().setConstant(2.0 * assembly.regularization);
   g.setZero();
 
   for (Fixture& f : fixtures) {
@@ -328,14 +350,22 @@ void Controller::Impl::assemble(const Eigen::Ref<const VectorX>& q) noexcept {
     }
   }
 
+  // The damping lambda ||dq||^2 is relative to the objective's own scale (its largest
+  // diagonal entry, at least 1): with fixture weights of 1e6 an absolute 1e-8 would leave the
+  // null-space directions of a redundant robot 1e-14 below the task directions, below what any
+  // factorisation resolves; at unit weights (diagonals ~0.1-2) it is the plain lambda.
+  const double scale = std::max(1.0, H.diagonal().maxCoeff());
+  H.diagonal().array() += 2.0 * assembly.regularization * scale;
+
   for (int j = 0; j < n; ++j) {
     double lower = -step[j], upper = step[j];
     if (assembly.bounds.joint_limits) {
-      // Beyond a limit already (pushed there, or started there): allow moving back, at most
-      // by one step, never further out.
-      lower = std::clamp(q_lower[j] - q[j], -step[j], step[j]);
-      upper = std::clamp(q_upper[j] - q[j], -step[j], step[j]);
-      if (lower > upper) lower = upper;
+      // Within the limits: at most to the limit. Beyond one already (pushed there by the
+      // user or a servo error): back by at most one step, or not at all, never further out.
+      // The joint is not driven back on its own: dq = 0 stays feasible, so a cycle without
+      // input holds still and hard constraints that hold now stay satisfiable.
+      upper = std::min(upper, std::max(q_upper[j] - q[j], 0.0));
+      lower = std::max(lower, std::min(q_lower[j] - q[j], 0.0));
     }
     problem.lb[j] = lower <= -kInfinity ? -kInfinity : lower;
     problem.ub[j] = upper >= kInfinity ? kInfinity : upper;
@@ -390,10 +420,18 @@ double Controller::Impl::check_solution(int& culprit) const noexcept {
     const Fixture& f = fixtures[i];
     if (!f.constrained) continue;
     double excess = 0.0;
+    // A slack is used only up to its bound: a slack within the bounds' tolerance but past
+    // the bound must not widen the forbidden boundary (for the nonlinear ball the slack is in
+    // m^2: 1e-9 more at a 0.1 mm limit would be 4 um of radius).
     if (f.linear) {
       for (int k = 0; k < f.rows; ++k) {
         const int r = f.first_row + k;
-        excess = std::max(excess, problem.A.row(r).dot(x) - problem.ubA[r]);
+        double beyond_bound = 0.0;
+        if (f.soft && k < f.slacks) {
+          const int js = n + f.first_slack + k;
+          beyond_bound = std::max(0.0, x[js] - problem.ub[js]);
+        }
+        excess = std::max(excess, problem.A.row(r).dot(x) - problem.ubA[r] + beyond_bound);
       }
     } else {
       const Jacobian& J = states[static_cast<std::size_t>(f.frame)].J_base;
@@ -401,7 +439,8 @@ double Controller::Impl::check_solution(int& culprit) const noexcept {
       dx.noalias() = J * x.head(n);
       ErrorValue value;
       f.primitive->error(dx, value);
-      const double s = f.soft ? x[n + f.first_slack] : 0.0;
+      const int js = n + f.first_slack;
+      const double s = f.soft ? std::min(x[js], problem.ub[js]) : 0.0;
       if (f.shape == ErrorShape::halfspace) {
         excess = value.e[0] - (f.soft ? f.level_preferred + s : f.level_limit);
       } else {

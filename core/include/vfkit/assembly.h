@@ -105,7 +105,7 @@ struct Assembly {
   InputSpec input;
   BoundsSpec bounds;
   double period = 1e-3;          ///< control period (s)
-  double regularization = 1e-8;  ///< damping lambda ||dq||^2 added to the objective
+  double regularization = 1e-8;  ///< damping lambda c ||dq||^2, c = max(1, largest H_jj)
   Json scenario;                 ///< the simulated user (vfkit run); checked by the runner
 
   std::filesystem::path file;      ///< where it was read from (empty for an in-memory document)
