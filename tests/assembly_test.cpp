@@ -1,4 +1,6 @@
 #include <gtest/gtest.h>
+#include <sys/stat.h>  // mkfifo
+#include <unistd.h>    // getpid
 
 #include <filesystem>
 #include <fstream>
@@ -175,6 +177,29 @@ TEST_F(JsonFile, BrokenFilesNameTheFileAndTheProblem) {
   const fs::path array = write("array.json", "[1, 2]");
   EXPECT_EQ(error_of_file(array),
             array.string() + ": expected a JSON object (a fixture assembly), got array");
+}
+
+TEST_F(JsonFile, AKeyTwiceInOneObjectIsRefusedWithItsPath) {
+  // nlohmann keeps the last of two equal keys: the second `preferred` would silently win.
+  const fs::path twice = write("twice.json", R"({"fixtures": [{"name": "a"},
+      {"name": "b", "constraint": {"preferred": 0.005, "limit": 0.01, "preferred": 5.0}}]})");
+  EXPECT_EQ(error_of_file(twice), twice.string() +
+                                      ": fixtures[1].constraint.preferred: this key appears "
+                                      "twice in its object; a JSON reader keeps one of them "
+                                      "silently, so remove the other");
+  const fs::path top = write("top.json", R"({"period": 0.001, "robot": {}, "period": 0.002})");
+  EXPECT_EQ(error_of_file(top).rfind(top.string() + ": period: this key appears twice", 0), 0u)
+      << error_of_file(top);
+  // Equal keys in different objects are fine (the document then fails for other reasons).
+  const fs::path apart = write("apart.json", R"([{"a": 1}, {"a": 2}, [[{"a": 3}]]])");
+  EXPECT_EQ(error_of_file(apart),
+            apart.string() + ": expected a JSON object (a fixture assembly), got array");
+}
+
+TEST_F(JsonFile, AFifoIsRefusedInsteadOfBlocking) {
+  const fs::path fifo = dir_ / "pipe.json";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_EQ(error_of_file(fifo), fifo.string() + ": is not a regular file, expected a JSON file");
 }
 
 TEST_F(JsonFile, RelativePathsResolveAgainstTheFilesFolder) {

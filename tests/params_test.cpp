@@ -78,6 +78,10 @@ TEST(ParamSchema, MessagesNameThePathTheRuleAndTheValue) {
   EXPECT_EQ(message_of({{"enabled", 1}}), "enabled: expected true or false, got 1");
   EXPECT_EQ(message_of({{"direction", {0, 0, 0}}}),
             "direction: expected a non-zero vector, got [0,0,0]");
+  // Its norm overflows: normalised, it would be the zero vector and switch a fixture off.
+  EXPECT_EQ(message_of({{"direction", {1e200, 1e200, 0}}}),
+            "direction: expected a direction whose length is finite (components below 1e150), "
+            "got [1e+200,1e+200,0]");
   EXPECT_EQ(message_of({{"direction", {0, 0}}}),
             "direction: expected an array of 3 numbers, got [0,0]");
   EXPECT_EQ(message_of({{"gains", {1, 2, 3, 4}}}), "gains: expected at most 3 elements, got 4");

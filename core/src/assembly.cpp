@@ -147,8 +147,9 @@ void Assembly::describe(ParamSchema<Assembly>& s) {
          .min_exclusive = true});
   s.add("regularization", &Assembly::regularization,
         {.unit = "1",
-         .description = "damping lambda: adds lambda ||dq||^2 so the problem is "
-                        "strictly convex for redundant robots",
+         .description = "damping lambda: adds lambda c ||dq||^2 so the problem is strictly "
+                        "convex for redundant robots; c is the objective's largest diagonal "
+                        "entry (at least 1), so lambda is relative to the fixture weights",
          .min = 0.0});
   s.add("scenario", &Assembly::scenario, {.description = "the simulated user for `vfkit run`"});
 }
@@ -159,6 +160,62 @@ constexpr std::size_t kMaxFileBytes = 64u << 20;
 constexpr int kMaxDepth = 64;
 
 struct TooDeep {};
+struct DuplicateKey {
+  std::string path;
+};
+
+// Follows the parser's events to know the JSON path of each key, and refuses a key that
+// appears twice in one object: nlohmann keeps the last silently, so `"limit": 0.002, ...,
+// "limit": 2` would pass validation with a boundary a thousand times wider than the first.
+class DocumentShape {
+ public:
+  void on(Json::parse_event_t event, const Json& parsed) {
+    using E = Json::parse_event_t;
+    switch (event) {
+      case E::object_start:
+      case E::array_start:
+        element_begins();
+        levels_.push_back(Level{event == E::array_start, -1, {}, {}});
+        break;
+      case E::object_end:
+      case E::array_end:
+        levels_.pop_back();
+        break;
+      case E::key: {
+        Level& top = levels_.back();
+        top.key = parsed.get<std::string>();
+        if (!top.keys.insert(top.key).second) throw DuplicateKey{path()};
+        break;
+      }
+      case E::value:
+        element_begins();
+        break;
+    }
+  }
+
+ private:
+  struct Level {
+    bool array = false;
+    long index = -1;  // arrays: the element being read
+    std::string key;  // objects: the key being read
+    std::set<std::string> keys;
+  };
+  void element_begins() {
+    if (!levels_.empty() && levels_.back().array) ++levels_.back().index;
+  }
+  std::string path() const {
+    std::string out;
+    for (const Level& l : levels_) {
+      if (l.array) {
+        out += "[" + std::to_string(l.index) + "]";
+      } else {
+        out += (out.empty() ? "" : ".") + l.key;
+      }
+    }
+    return out;
+  }
+  std::vector<Level> levels_;
+};
 
 std::string line_and_column(const std::string& text, std::size_t byte) {
   std::size_t line = 1, column = 1;
@@ -237,6 +294,9 @@ Json read_json_file(const fs::path& file) {
   if (fs::is_directory(file, ec)) {
     throw InputError("", "is a directory, expected a JSON file").in_file(name);
   }
+  if (!fs::is_regular_file(file, ec)) {  // a FIFO or a device would block or never end
+    throw InputError("", "is not a regular file, expected a JSON file").in_file(name);
+  }
   std::ifstream in(file, std::ios::binary);
   if (!in) throw InputError("", "cannot be read").in_file(name);
   std::string text;
@@ -251,11 +311,18 @@ Json read_json_file(const fs::path& file) {
     throw InputError("", "empty file, expected a JSON document").in_file(name);
   }
   try {
-    Json::parser_callback_t limit_depth = [](int depth, Json::parse_event_t, Json&) {
+    DocumentShape shape;
+    Json::parser_callback_t check = [&shape](int depth, Json::parse_event_t event, Json& parsed) {
       if (depth > kMaxDepth) throw TooDeep{};
+      shape.on(event, parsed);
       return true;
     };
-    return Json::parse(text, limit_depth);
+    return Json::parse(text, check);
+  } catch (const DuplicateKey& e) {
+    throw InputError(e.path,
+                     "this key appears twice in its object; a JSON reader keeps one of "
+                     "them silently, so remove the other")
+        .in_file(name);
   } catch (const TooDeep&) {
     throw InputError("", "nested deeper than " + std::to_string(kMaxDepth) + " levels")
         .in_file(name);

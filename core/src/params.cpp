@@ -37,19 +37,14 @@ const char* to_string(ParamType type) noexcept {
 
 namespace {
 
+using param_detail::shown;
+
 std::string format_number(double v) {
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
   std::ostringstream out;
   out.precision(12);
   out << v;
   return out.str();
-}
-
-// JSON values in messages are shortened: a hostile file must not produce a megabyte line.
-std::string shown(const Json& j) {
-  std::string text = j.dump(-1, ' ', false, Json::error_handler_t::replace);
-  if (text.size() > 60) text = text.substr(0, 57) + "...";
-  return text;
 }
 
 bool has_range(const ParamInfo& info) { return info.min.has_value() || info.max.has_value(); }
@@ -120,6 +115,14 @@ Json ParamInfo::to_json() const {
 }
 
 namespace param_detail {
+
+// JSON values in messages are shortened: a hostile file must not produce a megabyte line (and
+// invalid UTF-8 is replaced, not thrown).
+std::string shown(const Json& j) {
+  std::string text = j.dump(-1, ' ', false, Json::error_handler_t::replace);
+  if (text.size() > 60) text = text.substr(0, 57) + "...";
+  return text;
+}
 
 ParamInfo make_info(const char* name, ParamType type, const ParamSpec& spec) {
   ParamInfo info;
@@ -205,8 +208,16 @@ Vector3 read_vector3(const Json& j, const ParamInfo& info) {
   for (int k = 0; k < 3; ++k) {
     v[k] = element(j[k], info, info.name + "[" + std::to_string(k) + "]", "number");
   }
+  // A direction is normalised by its plugin: a norm that overflows (components ~1e154 and
+  // up) would normalise to the zero vector and silently switch the fixture off.
   if (info.nonzero && v.norm() < 1e-12) {
     throw InputError(info.name, "expected a non-zero vector, got " + shown(j));
+  }
+  if (info.nonzero && !std::isfinite(v.norm())) {
+    throw InputError(info.name,
+                     "expected a direction whose length is finite (components below "
+                     "1e150), got " +
+                         shown(j));
   }
   return v;
 }

@@ -41,8 +41,8 @@ const Json& member(const Json& dump, const char* key) {
 int read_size(const Json& dump, const char* key) {
   const Json& j = member(dump, key);
   if (!j.is_number_integer() || j.get<long long>() < 0 || j.get<long long>() > kMaxDimension) {
-    throw InputError(
-        key, "expected an integer in [0, " + std::to_string(kMaxDimension) + "], got " + j.dump());
+    throw InputError(key, "expected an integer in [0, " + std::to_string(kMaxDimension) +
+                              "], got " + param_detail::shown(j));
   }
   return j.get<int>();
 }
@@ -50,8 +50,8 @@ int read_size(const Json& dump, const char* key) {
 double read_value(const Json& j, const std::string& path, bool bound, double infinite) {
   if (bound && j.is_null()) return infinite;
   if (!j.is_number()) {
-    throw InputError(
-        path, std::string("expected a number") + (bound ? " or null" : "") + ", got " + j.dump());
+    throw InputError(path, std::string("expected a number") + (bound ? " or null" : "") + ", got " +
+                               param_detail::shown(j));
   }
   const double v = j.get<double>();
   if (std::isnan(v)) throw InputError(path, "expected a number, got NaN");

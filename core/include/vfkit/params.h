@@ -110,6 +110,8 @@ void check_array(const Json& j, const ParamInfo& info);
 void check_keys(const Json& object, const std::vector<ParamInfo>& infos);
 Json to_json(const Vector3& v);
 Json to_json(const std::vector<Vector3>& v);
+/// `j` as JSON text for a message: at most 60 characters, invalid UTF-8 replaced.
+std::string shown(const Json& j);
 ParamInfo make_info(const char* name, ParamType type, const ParamSpec& spec);
 }  // namespace param_detail
 
@@ -213,7 +215,8 @@ class ParamSchema {
          [sub](const Json& j, const ParamInfo& info, const ParamContext& c) {
            Q value{};
            try {
-             if (!j.is_object()) throw InputError("", "expected an object, got " + j.dump());
+             if (!j.is_object())
+               throw InputError("", "expected an object, got " + param_detail::shown(j));
              sub->parse(j, value, c);
            } catch (const InputError& e) {
              throw e.within(info.name);
@@ -236,7 +239,7 @@ class ParamSchema {
   /// missing required keys and values out of range throw InputError with the key's path.
   void parse(const Json& object, P& out, const ParamContext& context = {}) const {
     if (!object.is_null() && !object.is_object()) {
-      throw InputError("", std::string("expected an object of parameters, got ") + object.dump());
+      throw InputError("", "expected an object of parameters, got " + param_detail::shown(object));
     }
     std::vector<ParamInfo> all = infos();
     if (object.is_object()) param_detail::check_keys(object, all);
