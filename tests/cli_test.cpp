@@ -83,6 +83,26 @@ TEST(Cli, MissingFilesAndDirectoriesAreBadInputNotCrashes) {
   EXPECT_EQ(r.exit_code, 2);
 }
 
+TEST(Cli, QpSolveExitsWithTheSolvesOutcomeAndRefusesBadParams) {
+  const std::string tiny = VFKIT_SOURCE_DIR "/tests/fuzz/corpus/qp_dump/tiny.json";
+  CliRun r = vfkit("qp solve " + tiny);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"status\": \"optimal\""), std::string::npos) << r.out;
+  // A number beyond a double is bad input, not an internal error.
+  r = vfkit("qp solve " + tiny + " --params '{\"tolerance\": 1e400}'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "vfkit qp: --params: expected a JSON object, got '{\"tolerance\": 1e400}'\n");
+  // A solve that does not succeed exits 1: 2 <= x <= 3 and 0 <= x <= 1 cannot both hold.
+  const fs::path infeasible =
+      fs::temp_directory_path() / ("vfkit_cli_infeasible_" + std::to_string(::getpid()) + ".json");
+  std::ofstream(infeasible) << R"({"n":1,"m":1,"H":[[2]],"g":[0],"A":[[1]],"lbA":[2],"ubA":[3],)"
+                            << R"("lb":[0],"ub":[1]})";
+  r = vfkit("qp solve " + infeasible.string());
+  fs::remove(infeasible);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.out.find("\"status\": \"infeasible\""), std::string::npos) << r.out;
+}
+
 TEST(Cli, PluginsJsonListsDescriptors) {
   const CliRun r = vfkit("plugins --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;

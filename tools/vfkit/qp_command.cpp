@@ -20,7 +20,7 @@ int run(const Args& args) {
   if (auto text = args.value("params")) {
     try {
       params = Json::parse(*text);
-    } catch (const Json::parse_error&) {
+    } catch (const Json::exception&) {  // a syntax error, or a number beyond a double (1e400)
       throw InputError("--params", "expected a JSON object, got '" + *text + "'");
     }
   }
@@ -41,7 +41,7 @@ int run(const Args& args) {
               {"kkt_residual", info.kkt_residual},
               {"violation", problem.linear_violation(x)},
               {"solve_time_us", info.solve_time_us}});
-  return kExitOk;
+  return info.status == SolverStatus::optimal ? kExitOk : kExitFailure;
 }
 
 const bool registered = register_command({
@@ -53,7 +53,8 @@ const bool registered = register_command({
     "null or\n"
     "|v| >= 1e20), as written by `vfkit step --dump-qp`. Prints JSON {status, x, objective,\n"
     "iterations, kkt_residual, violation, solve_time_us}; status is one of optimal,\n"
-    "infeasible, max_iterations, numerical_error, invalid_input.\n\n"
+    "infeasible, max_iterations, numerical_error, invalid_input. Exits 0 if optimal, 1 for\n"
+    "any other status, 2 for a bad dump or option.\n\n"
     "example: vfkit step configs/port_and_path.json --dump-qp /tmp/cycle.json &&\n"
     "         vfkit qp solve /tmp/cycle.json --solver lsi\n",
     {"solver", "params"},
