@@ -186,7 +186,10 @@ class Episode {
   static Json base(const RobotCase& robot, const std::string& solver) {
     return Json{{"robot", {{"plugin", robot.plugin}, {"params", robot.params}}},
                 {"frames", {{{"name", "tip"}, {"link", robot.tip}}}},
-                {"solver", {{"plugin", solver}}},
+                // Ipopt's wall-time cap generous (not a 1 kHz solver; sanitizer builds).
+                {"solver",
+                 {{"plugin", solver},
+                  {"params", solver == "ipopt" ? Json{{"max_time", 60.0}} : Json::object()}}},
                 {"period", 0.001},
                 {"input", {{"force_gain", 1.0}, {"max_translation", 0.01}}},
                 {"bounds", {{"max_joint_step", {robot.step}}, {"joint_limits", true}}}};

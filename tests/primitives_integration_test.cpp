@@ -67,7 +67,11 @@ Assembly assembly_with(const Json& fixture, const char* solver = "qp") {
          {"target", as_json(tip_at(q0()) - 0.02 * Vector3(std::cos(1.4), std::sin(1.4), 0))}}}},
       {"fixtures",
        {{{"name", "handle"}, {"primitive", "follow_input"}, {"frame", "tip"}}, fixture}},
-      {"solver", {{"plugin", solver}}},
+      // Ipopt's wall-time cap generous: these tests are about the answers, and under a
+      // sanitizer on a loaded machine one solve has taken over its default.
+      {"solver",
+       {{"plugin", solver},
+        {"params", std::string(solver) == "ipopt" ? Json{{"max_time", 60.0}} : Json::object()}}},
       {"input", {{"frame", ""}, {"force_gain", 0.01}, {"torque_gain", 0.1}}},
       {"period", 1e-3}};
   return parse_assembly(doc, "", "integration");

@@ -446,7 +446,7 @@ TEST(Sqp, TimeCapCountsTheThreadsCpuTimeUnlessTheWallClockIsChosen) {
    public:
     bool evaluate(const Eigen::Ref<const VectorX>& x, Eigen::Ref<VectorX> c,
                   Eigen::Ref<MatrixX> dc_dx) const noexcept override {
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
       c[0] = 0.5 * x.squaredNorm() - 0.5;
       dc_dx.row(0) = x.transpose();
       return true;
@@ -455,11 +455,13 @@ TEST(Sqp, TimeCapCountsTheThreadsCpuTimeUnlessTheWallClockIsChosen) {
   Problem problem = projection_problem((VectorX(2) << 2.0, 1.0).finished(), 0, 0, 1);
   problem.nonlinear = &ball;
   for (const char* clock : {"cpu", "wall"}) {
-    auto solver = make_solver(registry, {{"max_time", 1e-3}, {"time_cap_clock", clock}});
+    // 15 ms: two evaluations exceed it on the wall clock; the solve's own work (two variables)
+    // stays far below it on the CPU clock, also under a sanitizer on a loaded machine.
+    auto solver = make_solver(registry, {{"max_time", 15e-3}, {"time_cap_clock", clock}});
     solver->configure(problem.shape);
     VectorX x = VectorX::Zero(2);
     const SolveInfo info = solver->solve(problem, x);
-    EXPECT_GT(info.solve_time_us, 2000.0) << clock;
+    EXPECT_GT(info.solve_time_us, 10000.0) << clock;
     if (std::string(clock) == "cpu") {
       EXPECT_EQ(info.status, SolverStatus::optimal) << "asleep is not solving";
       EXPECT_NEAR(x.norm(), 1.0, 1e-9);
@@ -545,7 +547,9 @@ Json planar_point_assembly(const char* solver) {
          {"primitive", "follow_input"},
          {"frame", "tip"},
          {"params", {{"rotation", false}}}}}},
-      {"solver", {{"plugin", solver}, {"params", {{"max_time", 1.0}}}}},
+      // A generous time cap: this test is about the answer, and Ipopt under a sanitizer on a
+      // loaded machine has taken over a second.
+      {"solver", {{"plugin", solver}, {"params", {{"max_time", 60.0}}}}},
       {"input", {{"force_gain", 1.0}, {"max_translation", 0.01}}},
       {"bounds", {{"max_joint_step", {0.05}}}},
   };
