@@ -28,7 +28,8 @@ vfkit_core_test(polytope_test)
 vfkit_core_test(qp_dump_test)
 vfkit_core_test(plugin_registry_test LINK ${CMAKE_DL_LIBS}
   DEPENDS lifetime_probe duplicate_a duplicate_b test_wrong_abi test_no_descriptor
-          test_malformed_descriptor test_not_a_plugin test_unresolved_symbol)
+          test_malformed_descriptor test_not_a_plugin test_unresolved_symbol
+          test_static_marker test_misnamed_marker test_renamed_probe test_kind_probe)
 vfkit_core_test(cli_test LINK nlohmann_json::nlohmann_json DEPENDS vfkit qp lsi sqp steady_hand follow_curve port follow_input)
 vfkit_core_test(controller_test LINK vfkit_test_support
   DEPENDS planar_nlink stay_on_point follow_input qp)

@@ -1,7 +1,11 @@
 #include <dlfcn.h>
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <fstream>
+#include <functional>
 
 #include <vfkit/plugin_registry.h>
 
@@ -44,17 +48,170 @@ TEST(PluginRegistry, EachBrokenLibraryIsReportedByFileAndSkipped) {
   // Only the good folder's plugins are listed.
   EXPECT_EQ(registry.plugins().size(), PluginRegistry({kPlugins / "good"}).plugins().size());
   EXPECT_TRUE(
-      any_problem_contains(registry, "libtest_wrong_abi.so",
+      any_problem_contains(registry, "vfkit_primitive_wrong_abi.so",
                            "built for plugin ABI version 999, this vfkit uses ABI version " +
                                std::to_string(kAbiVersion)));
-  EXPECT_TRUE(any_problem_contains(registry, "libtest_no_descriptor.so",
+  EXPECT_TRUE(any_problem_contains(registry, "vfkit_primitive_no_descriptor.so",
                                    "missing symbol vfkit_plugin_descriptor"));
-  EXPECT_TRUE(any_problem_contains(registry, "libtest_malformed_descriptor.so",
+  EXPECT_TRUE(any_problem_contains(registry, "vfkit_primitive_malformed_descriptor.so",
                                    "malformed plugin descriptor"));
-  EXPECT_TRUE(any_problem_contains(registry, "libtest_not_a_plugin.so",
+  EXPECT_TRUE(any_problem_contains(registry, "vfkit_primitive_not_a_plugin.so",
                                    "not a vfkit plugin (no symbol vfkit_plugin_abi)"));
-  EXPECT_TRUE(any_problem_contains(registry, "libtest_unresolved_symbol.so", "cannot be loaded"));
+  EXPECT_TRUE(
+      any_problem_contains(registry, "vfkit_primitive_unresolved_symbol.so", "cannot be loaded"));
   EXPECT_EQ(registry.problems().size(), 5u);
+}
+
+TEST(PluginRegistry, ABrokenLibraryAskedForByNameIsRefusedWithItsReason) {
+  PluginRegistry registry({kPlugins / "broken", kPlugins / "good"});
+  const std::string file = (kPlugins / "broken" / "vfkit_primitive_wrong_abi.so").string();
+  EXPECT_EQ(error_of([&] { registry.create_primitive("wrong_abi", {}, {}); }),
+            "plugin 'wrong_abi' cannot be used: " + file +
+                ": built for plugin ABI version 999, this vfkit uses ABI version " +
+                std::to_string(kAbiVersion) + "; rebuild the plugin against this vfkit");
+  EXPECT_THROW(registry.find(PluginKind::primitive, "not_a_plugin"), PluginError);
+  EXPECT_NE(error_of([&] {
+              registry.create_primitive("unresolved_symbol", {}, {});
+            }).find("vfkit_primitive_unresolved_symbol.so: cannot be loaded"),
+            std::string::npos);
+  // The good plugins beside them are unaffected.
+  EXPECT_EQ(registry.find(PluginKind::primitive, "lifetime_probe").name, "lifetime_probe");
+}
+
+TEST(PluginRegistry, ADescriptorThatDoesNotMatchItsFileNameIsRefused) {
+  PluginRegistry registry({kPlugins / "mismatch"});
+  const fs::path dir = kPlugins / "mismatch";
+  EXPECT_EQ(error_of([&] { registry.create_primitive("renamed_probe", {}, {}); }),
+            "plugin 'renamed_probe' cannot be used: " +
+                (dir / "vfkit_primitive_renamed_probe.so").string() +
+                ": its descriptor declares the primitive plugin 'lifetime_probe' but its file "
+                "name the primitive plugin 'renamed_probe'; refused (the file must be named "
+                "vfkit_primitive_lifetime_probe.so)");
+  EXPECT_EQ(error_of([&] { registry.create_robot("kind_probe", {}, {}); }),
+            "plugin 'kind_probe' cannot be used: " + (dir / "vfkit_robot_kind_probe.so").string() +
+                ": its descriptor declares the primitive plugin 'kind_probe' but its file name "
+                "the robot plugin 'kind_probe'; refused (the file must be named "
+                "vfkit_primitive_kind_probe.so)");
+  // The name in the file is what a lookup uses: the descriptor's name is not known.
+  EXPECT_EQ(error_of([&] {
+              registry.create_primitive("lifetime_probe", {}, {});
+            }).rfind("unknown primitive plugin 'lifetime_probe' (known: renamed_probe;", 0),
+            0u);
+  EXPECT_TRUE(registry.plugins().empty());
+  EXPECT_EQ(registry.problems().size(), 2u);
+}
+
+// A fresh, empty folder under the system temporary folder, removed with the object.
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    std::string pattern = (fs::temp_directory_path() / "vfkit_registry_XXXXXX").string();
+    path = mkdtemp(pattern.data());
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
+TEST(PluginRegistry, BuildingTheIndexAndCreatingAPluginOpensNoOtherLibrary) {
+  TempDir markers;
+  setenv("VFKIT_TEST_MARKER_DIR", markers.path.c_str(), 1);
+  const fs::path opened = markers.path / "static_marker";
+  const fs::path misnamed = markers.path / "misnamed_marker";
+  {
+    PluginRegistry registry({kPlugins / "marker", kPlugins / "good"});
+    PluginPtr<Primitive> probe = registry.create_primitive("lifetime_probe", {{"value", 0.5}}, {});
+    EXPECT_EQ(probe->nominal_error(), 0.5);
+    EXPECT_EQ(registry.find(PluginKind::primitive, "lifetime_probe").name, "lifetime_probe");
+    EXPECT_EQ(error_of([&] {
+                registry.create_solver("qp_missing", {}, {});
+              }).rfind("unknown solver plugin 'qp_missing'", 0),
+              0u);
+    EXPECT_FALSE(fs::exists(opened)) << "the registry ran the static constructor of a library "
+                                        "nobody asked for";
+    EXPECT_FALSE(fs::exists(misnamed));
+    // Listing opens every library named as a plugin (which proves the marker works), and
+    // still not the misnamed one, which is only reported.
+    EXPECT_TRUE(any_problem_contains(registry, "vfkit_primitive_static_marker.so",
+                                     "not a vfkit plugin (no symbol vfkit_plugin_abi)"));
+    EXPECT_TRUE(fs::exists(opened));
+    EXPECT_FALSE(fs::exists(misnamed));
+    EXPECT_TRUE(any_problem_contains(registry, "libmisnamed_marker.so",
+                                     ": not named vfkit_<kind>_<id>.so (kind robot, primitive or "
+                                     "solver; id snake_case); ignored"));
+  }
+  unsetenv("VFKIT_TEST_MARKER_DIR");
+}
+
+TEST(PluginRegistry, ASymbolicLinkOutOfThePluginFolderIsRefusedAndNeverOpened) {
+  TempDir dir;
+  TempDir markers;
+  setenv("VFKIT_TEST_MARKER_DIR", markers.path.c_str(), 1);
+  const fs::path target = fs::canonical(kPlugins / "marker" / "vfkit_primitive_static_marker.so");
+  const fs::path link = dir.path / "vfkit_primitive_static_marker.so";
+  fs::create_symlink(target, link);
+  const fs::path folder = fs::canonical(dir.path);
+  const std::string refusal = link.string() + ": resolves to " + target.string() +
+                              ", outside its plugin folder " + folder.string() +
+                              "; refused (plugins load from the search path only)";
+  PluginRegistry registry({dir.path});
+  EXPECT_EQ(error_of([&] { registry.create_primitive("static_marker", {}, {}); }),
+            "plugin 'static_marker' cannot be used: " + refusal);
+  EXPECT_THROW(registry.find(PluginKind::primitive, "static_marker"), PluginError);
+  ASSERT_EQ(registry.problems().size(), 1u);
+  EXPECT_EQ(registry.problems()[0], refusal);
+  EXPECT_TRUE(registry.plugins().empty());
+  EXPECT_FALSE(fs::exists(markers.path / "static_marker")) << "the linked library was opened";
+  unsetenv("VFKIT_TEST_MARKER_DIR");
+}
+
+TEST(PluginRegistry, ARefusedLinkClaimsNoNameAndALinkInsideTheFolderIsUsed) {
+  TempDir outside;
+  TempDir inside;
+  const fs::path probe = fs::canonical(kPlugins / "good" / "vfkit_primitive_lifetime_probe.so");
+  fs::create_symlink(probe, outside.path / "vfkit_primitive_lifetime_probe.so");
+  // Inside: the file itself lives in a subfolder of the search-path folder (not indexed), a
+  // link to it in the folder.
+  fs::create_directory(inside.path / "store");
+  fs::copy_file(probe, inside.path / "store" / "probe.so");
+  fs::create_symlink(inside.path / "store" / "probe.so",
+                     inside.path / "vfkit_primitive_lifetime_probe.so");
+  {
+    PluginRegistry registry({outside.path, inside.path});
+    EXPECT_EQ(registry.create_primitive("lifetime_probe", {{"value", 0.75}}, {})->nominal_error(),
+              0.75);
+    EXPECT_EQ(registry.find(PluginKind::primitive, "lifetime_probe").library,
+              inside.path / "vfkit_primitive_lifetime_probe.so");
+    ASSERT_EQ(registry.problems().size(), 1u);
+    EXPECT_NE(registry.problems()[0].find("outside its plugin folder"), std::string::npos);
+  }
+}
+
+TEST(PluginRegistry, RelativeSearchPathEntriesAreRefusedNotResolvedAgainstTheWorkingFolder) {
+  const fs::path cwd = fs::current_path();
+  fs::current_path(kPlugins);  // "good" would name a folder of plugins from here
+  {
+    PluginRegistry registry({"good", "./good", kPlugins / "mismatch"});
+    ASSERT_EQ(registry.search_path().size(), 1u);
+    EXPECT_EQ(registry.search_path()[0], kPlugins / "mismatch");
+    EXPECT_NE(error_of([&] {
+                registry.create_primitive("lifetime_probe", {}, {});
+              }).find("search path: " + (kPlugins / "mismatch").string() + ")"),
+              std::string::npos);
+    EXPECT_EQ(registry.problems()[0],
+              "plugin search path entry 'good' is relative and was refused (it would be "
+              "resolved against the current directory): use an absolute path");
+    EXPECT_TRUE(any_problem_contains(registry, "'./good'", "is relative and was refused"));
+  }
+  setenv("VFKIT_PLUGIN_PATH", "good", 1);
+  {
+    PluginRegistry registry;  // the default path: beside the core library, then "good"
+    EXPECT_THROW(registry.find(PluginKind::primitive, "lifetime_probe"), InputError);
+    EXPECT_TRUE(any_problem_contains(registry, "'good'", "use an absolute path"));
+  }
+  unsetenv("VFKIT_PLUGIN_PATH");
+  fs::current_path(cwd);
 }
 
 TEST(PluginRegistry, TwoLibrariesWithOneNameMakeTheNameUnusable) {

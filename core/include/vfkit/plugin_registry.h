@@ -1,11 +1,14 @@
 #pragma once
 /// @file plugin_registry.h
 /// Discovery and loading of plugins. Plugins load by name, from the plugin search path only:
-/// never from a path written in a fixture file.
+/// never from a path written in a fixture file, and a library is opened only when its plugin
+/// is asked for (or when everything is listed).
 
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <mutex>
+#include <set>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -46,36 +49,54 @@ struct PluginInfo {
 
 /// The plugins found on a search path.
 ///
-/// Every library in the search folders is opened once; a library that cannot be used (fails
-/// to load, is not a vfkit plugin, has another ABI version, a malformed descriptor, or a name
-/// already taken) is skipped and recorded in problems() with a message naming the file.
+/// The registry indexes the search folders by file name alone: a plugin file is named
+/// `vfkit_<kind>_<id>.so` (what vfkit_add_plugin builds), so building the index runs no code
+/// from any library. A library is opened only when a plugin is asked for by name (find(),
+/// create_robot(), create_primitive(), create_solver()), and then only that plugin's file; its
+/// ABI version and descriptor are checked and the descriptor's kind and name must be the ones
+/// its file name declares. Listing everything (plugins(), problems()) opens every indexed
+/// library, once, on the first call.
+///
+/// Refused, each with a message in problems(): a relative search-path entry (it would be
+/// resolved against the current directory; use an absolute path); a `.so` file not named
+/// `vfkit_<kind>_<id>.so` (ignored for lookup); a file whose canonical path is outside the
+/// canonical folder it was found in (a symbolic link out of the plugin folder); a second file
+/// claiming a name already taken (the name becomes unusable); and, once opened, a library that
+/// fails to load, is not a vfkit plugin, has another ABI version, a malformed descriptor, or a
+/// descriptor that does not match its file name.
+///
+/// Thread-safe: lookups and the lazy loading take an internal lock.
 class PluginRegistry {
  public:
   /// The default search path: the `vfkit/plugins` folder beside the core library (which is
   /// `lib/vfkit/plugins` in the build tree and under an install prefix), then each folder in
-  /// the VFKIT_PLUGIN_PATH environment variable (colon-separated).
+  /// the VFKIT_PLUGIN_PATH environment variable (colon-separated, empty entries skipped). The
+  /// entries are returned as written; the constructor refuses relative ones.
   static std::vector<std::filesystem::path> default_search_path();
 
-  /// Scans `search_path` in order.
+  /// Indexes `search_path` in order, by file name only: no library is opened.
   explicit PluginRegistry(std::vector<std::filesystem::path> search_path = default_search_path());
   ~PluginRegistry();
   PluginRegistry(const PluginRegistry&) = delete;
   PluginRegistry& operator=(const PluginRegistry&) = delete;
 
-  /// Every plugin found, in search order.
-  const std::vector<PluginInfo>& plugins() const noexcept { return infos_; }
-  /// One message per library that was skipped, naming the file and the reason.
-  const std::vector<std::string>& problems() const noexcept { return problems_; }
-  /// The folders scanned, in order.
+  /// Every usable plugin, in search order. Opens every indexed library on the first call.
+  const std::vector<PluginInfo>& plugins() const;
+  /// One message per refused search-path entry or file, naming it and the reason. Opens every
+  /// indexed library on the first call (a library's problems are known only once it is open).
+  const std::vector<std::string>& problems() const;
+  /// The folders indexed, in order: the absolute entries of the search path given.
   const std::vector<std::filesystem::path>& search_path() const noexcept { return search_path_; }
 
-  /// The plugin `name` of `kind`. Throws InputError (empty path) for a name that contains
-  /// anything but [a-z0-9_], or that is unknown: the message lists the known plugins of that
-  /// kind and the search path.
+  /// The plugin `name` of `kind`, opening its library if it is not open yet. Throws
+  /// InputError (empty path) for a name that contains anything but [a-z0-9_], that is
+  /// unknown (the message lists the known plugins of that kind and the search path), of
+  /// another kind, or ambiguous; throws PluginError, naming the file, when its library is
+  /// refused.
   const PluginInfo& find(PluginKind kind, std::string_view name) const;
 
-  /// Instantiates plugin `name` with its parameters. Throws InputError: unknown name (empty
-  /// path), or bad parameters (path relative to `params`).
+  /// Instantiates plugin `name` with its parameters. Throws as find(), and InputError for bad
+  /// parameters (path relative to `params`).
   PluginPtr<Robot> create_robot(std::string_view name, const Json& params,
                                 const ParamContext& context) const;
   /// As create_robot(), for a primitive plugin.
@@ -86,14 +107,21 @@ class PluginRegistry {
                                   const ParamContext& context) const;
 
  private:
-  struct Loaded;
-  void scan_library(const std::filesystem::path& file);
-  const Loaded& loaded(PluginKind kind, std::string_view name) const;
+  struct Entry;
+  void index_folder(const std::filesystem::path& dir, std::set<std::filesystem::path>& seen);
+  const Entry& opened(PluginKind kind, std::string_view name) const;  // lock held
+  void open(Entry& entry) const;                                      // lock held
+  void list_all() const;                                              // lock held
 
   std::vector<std::filesystem::path> search_path_;
-  std::vector<PluginInfo> infos_;
-  std::vector<Loaded> loaded_;
-  std::vector<std::string> problems_;
+  std::vector<std::string> index_problems_;
+  mutable std::mutex mutex_;
+  // Fixed in size after construction (references to entries stay valid); each entry's
+  // library is opened lazily under mutex_.
+  mutable std::vector<Entry> entries_;
+  mutable bool listed_ = false;
+  mutable std::vector<PluginInfo> infos_;
+  mutable std::vector<std::string> problems_;
 };
 
 }  // namespace vfkit
