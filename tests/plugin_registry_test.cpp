@@ -225,9 +225,10 @@ TEST(PluginRegistry, TwoLibrariesWithOneNameMakeTheNameUnusable) {
 
 TEST(PluginRegistry, UnknownNamesListTheKnownOnesAndTheSearchPath) {
   PluginRegistry registry({kPlugins / "good"});
-  EXPECT_EQ(error_of([&] { registry.create_primitive("stay_on_pint", {}, {}); }),
-            "unknown primitive plugin 'stay_on_pint' (known: lifetime_probe; search path: " +
-                (kPlugins / "good").string() + ")");
+  EXPECT_EQ(
+      error_of([&] { registry.create_primitive("stay_on_pint", {}, {}); }),
+      "unknown primitive plugin 'stay_on_pint' (known: glitch, lifetime_probe; search path: " +
+          (kPlugins / "good").string() + ")");
   EXPECT_EQ(error_of([&] { registry.create_solver("lifetime_probe", {}, {}); }),
             "plugin 'lifetime_probe' is a primitive plugin, expected a solver plugin");
 }

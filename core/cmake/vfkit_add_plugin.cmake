@@ -2,9 +2,11 @@
 #                  [VERSION <semver>] [TEST <test-src>...] [TEST_LINK <target>...]
 #                  [NO_INSTALL])
 #
-# Adds the plugin <id>: a MODULE library with hidden visibility, linked to vfkit::core, whose
-# id and version reach the code as VFKIT_PLUGIN_NAME / VFKIT_PLUGIN_VERSION (so the id is
-# written once), built into <libdir>/vfkit/plugins and installed there. TEST sources become a
+# Adds the plugin <id>: a MODULE library vfkit_<kind>_<id>.so (the registry finds plugins by
+# this file name and opens a library only when its plugin is asked for) with hidden
+# visibility, linked to vfkit::core, whose id and version reach the code as
+# VFKIT_PLUGIN_NAME / VFKIT_PLUGIN_VERSION (so the id is written once), built into
+# <libdir>/vfkit/plugins and installed there. TEST sources become a
 # GoogleTest executable `<id>_test` registered with ctest; it finds the plugin through the
 # VFKIT_PLUGIN_PATH environment variable set to the plugin's folder.
 #
@@ -36,6 +38,10 @@ function(vfkit_add_plugin id)
   if(NOT DEFINED VFKIT_PLUGIN_OUTPUT_DIR)
     set(VFKIT_PLUGIN_OUTPUT_DIR "${PROJECT_BINARY_DIR}/${VFKIT_PLUGIN_SUBDIR}")
   endif()
+  # The test finds the plugin through VFKIT_PLUGIN_PATH, and the registry refuses relative
+  # search-path entries: make the folder absolute.
+  get_filename_component(VFKIT_PLUGIN_OUTPUT_DIR "${VFKIT_PLUGIN_OUTPUT_DIR}" ABSOLUTE
+                         BASE_DIR "${CMAKE_CURRENT_BINARY_DIR}")
 
   # In tree the plugin is installed next to libvfkit_core; out of tree (VFKIT_CORE_LIBRARY_DIR
   # set by vfkitConfig.cmake) it may go to another prefix, so it also looks in the package's.

@@ -348,11 +348,13 @@ PYBIND11_MODULE(vfkit, m) {
   py::class_<PluginRegistry, RegistryPtr>(m, "PluginRegistry",
                                           "The plugins found on a search path.")
       .def(py::init(&make_registry), py::arg("search_path") = py::none(),
-           "Scans `search_path` (a list of folders), or by default the installed plugins then "
-           "VFKIT_PLUGIN_PATH.")
+           "Indexes `search_path` (a list of absolute folders), or by default the installed "
+           "plugins then VFKIT_PLUGIN_PATH, by file name: a library is opened only when its "
+           "plugin is used or everything is listed.")
       .def("plugins", &plugin_list, "Every plugin found: a list of descriptor dicts.")
-      .def_property_readonly("problems", &PluginRegistry::problems,
-                             "Libraries skipped, each with the reason.")
+      .def_property_readonly(
+          "problems", &PluginRegistry::problems,
+          "Folders and libraries refused, each with the reason (opens every library).")
       .def_property_readonly("search_path", &PluginRegistry::search_path)
       .def(
           "find",

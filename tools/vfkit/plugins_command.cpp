@@ -57,9 +57,11 @@ const bool registered = register_command({
     "list the discovered plugins with their parameters",
     "usage: vfkit plugins [--json]\n\n"
     "Lists every robot, primitive and solver plugin found on the plugin search path\n"
-    "(<prefix>/lib/vfkit/plugins, then each folder of VFKIT_PLUGIN_PATH): name, version,\n"
-    "ABI version, summary, library file and parameters (type, unit, default, range).\n"
-    "Libraries that cannot be used are reported on stderr.\n\n"
+    "(<prefix>/lib/vfkit/plugins, then each folder of VFKIT_PLUGIN_PATH, absolute paths\n"
+    "only), as files named vfkit_<kind>_<id>.so: name, version, ABI version, summary,\n"
+    "library file and parameters (type, unit, default, range). Listing opens every such\n"
+    "library (the other commands open only those of the plugins they use). Libraries and\n"
+    "folders that cannot be used are reported on stderr.\n\n"
     "  --json   print {\"plugins\": [{\"name\", \"kind\", \"version\", \"abi_version\",\n"
     "           \"summary\", \"library\", \"parameters\": [...]}]}\n\n"
     "example: vfkit plugins --json | python3 -m json.tool\n",
