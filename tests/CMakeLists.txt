@@ -29,14 +29,14 @@ vfkit_core_test(qp_dump_test)
 vfkit_core_test(plugin_registry_test LINK ${CMAKE_DL_LIBS}
   DEPENDS lifetime_probe duplicate_a duplicate_b test_wrong_abi test_no_descriptor
           test_malformed_descriptor test_not_a_plugin test_unresolved_symbol
-          test_static_marker test_misnamed_marker test_renamed_probe test_kind_probe)
+          test_static_marker test_misnamed_marker test_renamed_probe test_kind_probe glitch)
 vfkit_core_test(cli_test LINK nlohmann_json::nlohmann_json DEPENDS vfkit qp lsi sqp steady_hand follow_curve port follow_input)
 vfkit_core_test(controller_test LINK vfkit_test_support
   DEPENDS planar_nlink stay_on_point follow_input qp)
 vfkit_core_test(fixture_errors_test LINK vfkit_test_support
   DEPENDS planar_nlink stay_on_point move_along_line stay_above_plane follow_input qp)
 vfkit_core_test(failsafe_test
-  DEPENDS planar_nlink stay_on_point follow_input qp lsi sqp nan_arm scripted_solver)
+  DEPENDS planar_nlink stay_on_point follow_input qp lsi sqp nan_arm scripted_solver glitch)
 vfkit_core_test(failsafe_property_test
   DEPENDS planar_nlink steady_hand stay_on_point stay_above_plane follow_input qp lsi sqp ipopt)
 set_tests_properties(failsafe_property_test PROPERTIES LABELS "core;property")

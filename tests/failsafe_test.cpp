@@ -1,7 +1,9 @@
 // Fail-safe control, issue 7: every failure mode of a cycle one by one, with the exact status,
 // reason and culprit; dq = 0 on every failure; the next good cycle recovers without a rebuild.
-// Test doubles (tests/plugins): nan_arm (NaN Jacobian past a chosen q) and scripted_solver
-// (any solver status, or a wrong x, on demand through $VFKIT_SCRIPTED_SOLVER).
+// Test doubles (tests/plugins): nan_arm (NaN Jacobian, or failing kinematics, past a chosen
+// q), glitch (a primitive whose update() fails, or whose objective overflows, past a chosen
+// frame position) and scripted_solver (any solver status, or a wrong x, on demand through
+// $VFKIT_SCRIPTED_SOLVER; it reports its reset() count and the guess it was handed).
 
 #include <gtest/gtest.h>
 
@@ -89,10 +91,11 @@ struct Script {
   void set(const char* mode) { setenv("VFKIT_SCRIPTED_SOLVER", mode, 1); }
 };
 
-// One failing cycle: the status, the reason, the culprit, dq exactly zero.
+// One failing cycle: the status, the reason, the culprit, dq exactly zero. `dq_size` is the
+// size of the caller's dq (default: the robot's dof).
 void expect_hold(Controller& c, const VectorX& q, const Vector6& w, CycleStatus status,
-                 const char* reason, int culprit) {
-  VectorX dq = VectorX::Constant(c.dof(), 7.0);
+                 const char* reason, int culprit, int dq_size = -1) {
+  VectorX dq = VectorX::Constant(dq_size < 0 ? c.dof() : dq_size, 7.0);
   const CycleResult r = c.step(q, w, dq);
   EXPECT_EQ(r.status, status) << to_string(r.status) << ": " << r.reason;
   EXPECT_STREQ(r.reason, reason);
@@ -158,6 +161,117 @@ TEST(FailSafe, NaNJacobianAtAChosenConfigurationIsAKinematicsErrorAndRecovers) {
   expect_recovers(c, good);
 }
 
+TEST(FailSafe, DqOfTheWrongSizeHoldsAndRecovers) {
+  Built built(assembly("qp"));
+  Controller& c = *built.controller;
+  const VectorX q = c.initial_configuration();
+  for (const int size : {0, 2, 4}) {
+    SCOPED_TRACE(size);
+    expect_hold(c, q, pull(2.0), CycleStatus::invalid_input, "dq has the wrong size", -1, size);
+    expect_recovers(c, q);
+  }
+}
+
+TEST(FailSafe, RobotKinematicsFailureAtAChosenConfigurationHoldsAndRecovers) {
+  Json doc = assembly("qp");
+  doc["robot"] = {{"plugin", "nan_arm"}, {"params", {{"fail_above", 0.5}}}, {"q0", {0.2, 0.3}}};
+  doc["fixtures"][0]["params"]["point"] = {0.6, 0.3, 0.0};
+  doc["fixtures"][0].erase("constraint");
+  Built built(doc);
+  Controller& c = *built.controller;
+  VectorX good(2), bad(2);
+  good << 0.2, 0.3;
+  bad << 0.6, 0.3;
+  expect_recovers(c, good);
+  expect_hold(c, bad, pull(2.0), CycleStatus::kinematics_error,
+              "the robot could not compute its kinematics at q", -1);
+  expect_recovers(c, good);
+}
+
+// The assembly with a third fixture, the test primitive `glitch` on the tip (index 2), whose
+// frame x at the start is 0.664 m and 0.9 m at q = 0 (the arm stretched along x).
+Json with_glitch(const Json& glitch_params) {
+  Json doc = assembly("qp");
+  doc["fixtures"].push_back(
+      {{"name", "glitch"}, {"primitive", "glitch"}, {"frame", "tip"}, {"params", glitch_params}});
+  return doc;
+}
+
+TEST(FailSafe, APrimitiveThatCannotComputeItsGeometryIsNamedAndTheNextGoodCycleRecovers) {
+  Built built(with_glitch({{"fail_above", 0.8}}));
+  Controller& c = *built.controller;
+  const VectorX q = c.initial_configuration();
+  ASSERT_LT(planar_tip({0.4, 0.3, 0.2}, q).x(), 0.8);
+  expect_recovers(c, q);
+  expect_hold(c, VectorX::Zero(3), pull(2.0), CycleStatus::primitive_error,
+              "a primitive could not compute its geometry", 2);
+  expect_recovers(c, q);
+}
+
+TEST(FailSafe, AnAssembledProblemThatOverflowsHoldsAndRecovers) {
+  // At q = 0 the glitch's objective row is 1e200: w r'r = 1e400 overflows, so H has an
+  // infinite (and, times the zero entries of J, a NaN) value. The controller checks the
+  // assembled H, g, A and ubA, not which fixture produced them: no culprit.
+  Built built(with_glitch({{"huge_above", 0.8}}));
+  Controller& c = *built.controller;
+  const VectorX q = c.initial_configuration();
+  expect_recovers(c, q);
+  expect_hold(c, VectorX::Zero(3), pull(2.0), CycleStatus::primitive_error,
+              "the assembled problem has a non-finite value", -1);
+  EXPECT_FALSE(c.problem().H.allFinite());
+  expect_recovers(c, q);
+  EXPECT_TRUE(c.problem().H.allFinite());
+}
+
+TEST(FailSafe, EveryFailureResetsTheSolverAndClearsTheWarmStart) {
+  // scripted_solver reports the number of reset() calls so far (iterations) and the infinity
+  // norm of the guess it was handed (kkt_residual); half_step returns dq = half the step
+  // bound (0.025 rad a joint), a nonzero solution the next cycle gets as its guess. No
+  // constraint, so that dq is safe.
+  Script script("half_step");
+  Built built(assembly("scripted_solver", Json::object(), "linear", Vector3::Zero(), false));
+  Controller& c = *built.controller;
+  const VectorX q = c.initial_configuration();
+  VectorX dq(3);
+  CycleResult r = c.step(q, pull(2.0), dq);
+  ASSERT_EQ(r.status, CycleStatus::ok) << r.reason;
+  int resets = r.solve.iterations;
+  const double half_step = 0.025;
+  EXPECT_EQ(dq, VectorX::Constant(3, half_step));
+  // A good cycle: no reset, and the warm start is the previous solution.
+  r = c.step(q, pull(2.0), dq);
+  ASSERT_EQ(r.status, CycleStatus::ok) << r.reason;
+  EXPECT_EQ(r.solve.iterations, resets);
+  EXPECT_EQ(r.solve.kkt_residual, half_step);
+  const struct {
+    const char* mode;  // the solver's answer in the failing cycle
+    bool bad_q;        // or the cycle fails before the solver is called
+    CycleStatus status;
+  } failures[] = {
+      {"half_step", true, CycleStatus::invalid_input},
+      {"infeasible", false, CycleStatus::infeasible},
+      {"max_iterations", false, CycleStatus::solver_failure},
+      {"out_of_bounds", false, CycleStatus::unsafe_solution},
+  };
+  for (const auto& f : failures) {
+    SCOPED_TRACE(f.mode);
+    SCOPED_TRACE(f.bad_q);
+    script.set(f.mode);
+    VectorX q_in = q;
+    if (f.bad_q) q_in[1] = kNaN;
+    VectorX held = VectorX::Constant(3, 7.0);
+    EXPECT_EQ(c.step(q_in, pull(2.0), held).status, f.status);
+    EXPECT_TRUE(held.isZero(0.0));
+    script.set("half_step");
+    r = c.step(q, pull(2.0), dq);
+    ASSERT_EQ(r.status, CycleStatus::ok) << r.reason;
+    EXPECT_EQ(r.solve.iterations, resets + 1) << "the failure did not reset the solver";
+    EXPECT_EQ(r.solve.kkt_residual, 0.0) << "the failure left the warm start in place";
+    EXPECT_EQ(dq, VectorX::Constant(3, half_step));
+    resets = r.solve.iterations;
+  }
+}
+
 TEST(FailSafe, HardConstraintNoMotionCanSatisfyIsInfeasibleNamesTheFixtureAndRecoversInside) {
   for (const char* solver : {"qp", "lsi"}) {
     SCOPED_TRACE(solver);
@@ -199,6 +313,8 @@ TEST(FailSafe, EachSolverFailureStatusHoldsWithItsOwnReasonAndRecovers) {
   Built built(assembly("scripted_solver"));
   Controller& c = *built.controller;
   const VectorX q = c.initial_configuration();
+  VectorX dq0(3);
+  const int resets_before = c.step(q, pull(2.0), dq0).solve.iterations;
   const struct {
     const char* mode;
     CycleStatus status;
@@ -216,8 +332,11 @@ TEST(FailSafe, EachSolverFailureStatusHoldsWithItsOwnReasonAndRecovers) {
     expect_hold(c, q, pull(2.0), k.status, k.reason, -1);
     script.set("optimal");  // x = 0: a valid, motionless solution
     VectorX dq = VectorX::Constant(3, 7.0);
-    EXPECT_EQ(c.step(q, pull(2.0), dq).status, CycleStatus::ok);
+    const CycleResult r = c.step(q, pull(2.0), dq);
+    EXPECT_EQ(r.status, CycleStatus::ok);
     EXPECT_TRUE(dq.isZero(0.0));
+    // scripted_solver counts its reset() calls: one per failure.
+    EXPECT_EQ(r.solve.iterations, resets_before + (&k - cases) + 1);
   }
 }
 

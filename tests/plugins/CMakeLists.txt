@@ -53,9 +53,11 @@ set_target_properties(test_renamed_probe PROPERTIES PREFIX "vfkit_primitive_")
 target_compile_definitions(test_kind_probe PRIVATE VFKIT_PLUGIN_NAME="kind_probe")
 set_target_properties(test_kind_probe PROPERTIES PREFIX "vfkit_robot_")
 
-# Fail-safe test doubles: a robot with a NaN Jacobian past a chosen q, a solver that returns
-# any status (or a wrong x) on demand.
+# Fail-safe test doubles: a robot with a NaN Jacobian or failing kinematics past a chosen q, a
+# solver that returns any status (or a wrong x) on demand, a primitive that fails or overflows
+# past a chosen frame position.
 set(VFKIT_PLUGIN_OUTPUT_DIR "${PROJECT_BINARY_DIR}/test_plugins/good")
 vfkit_add_plugin(nan_arm KIND robot SOURCES nan_arm.cpp NO_INSTALL)
 vfkit_add_plugin(scripted_solver KIND solver SOURCES scripted_solver.cpp NO_INSTALL)
+vfkit_add_plugin(glitch KIND primitive SOURCES glitch.cpp NO_INSTALL)
 unset(VFKIT_PLUGIN_OUTPUT_DIR)

@@ -1,6 +1,7 @@
 // A robot that exists only for the fail-safe tests: a planar 2-link arm (links 0.4 m, 0.3 m,
-// joints about +z) whose Jacobian turns NaN once q[0] exceeds `nan_above`. It lets a test
-// feed the controller a broken Jacobian at a chosen configuration.
+// joints about +z) whose Jacobian turns NaN once q[0] exceeds `nan_above`, and whose
+// set_configuration() reports failure once q[0] exceeds `fail_above`. It lets a test feed the
+// controller a broken Jacobian, or a failed kinematics computation, at a chosen configuration.
 
 #include <cmath>
 #include <limits>
@@ -14,9 +15,13 @@ namespace {
 
 struct NanArmParams {
   double nan_above = 1.0;
+  double fail_above = 10.0;
   static void describe(vfkit::ParamSchema<NanArmParams>& s) {
     s.add("nan_above", &NanArmParams::nan_above,
           {.unit = "rad", .description = "the Jacobian is NaN where q[0] > nan_above"});
+    s.add("fail_above", &NanArmParams::fail_above,
+          {.unit = "rad",
+           .description = "set_configuration() returns false where q[0] > fail_above"});
   }
 };
 
@@ -44,7 +49,8 @@ vfkit::KinematicChain two_links() {
 
 class NanArm final : public vfkit::Robot {
  public:
-  explicit NanArm(const NanArmParams& p) : chain_(two_links()), nan_above_(p.nan_above) {
+  explicit NanArm(const NanArmParams& p)
+      : chain_(two_links()), nan_above_(p.nan_above), fail_above_(p.fail_above) {
     chain_.compute(vfkit::VectorX::Zero(2));
   }
   int dof() const noexcept override { return chain_.dof(); }
@@ -58,6 +64,7 @@ class NanArm final : public vfkit::Robot {
 
  private:
   bool do_set_configuration(const Eigen::Ref<const vfkit::VectorX>& q) noexcept override {
+    if (q[0] > fail_above_) return false;
     broken_ = q[0] > nan_above_;
     chain_.compute(q);
     return true;
@@ -73,6 +80,7 @@ class NanArm final : public vfkit::Robot {
 
   vfkit::KinematicChain chain_;
   double nan_above_;
+  double fail_above_;
   bool broken_ = false;
 };
 

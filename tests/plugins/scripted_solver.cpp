@@ -3,7 +3,11 @@
 // controller can see a failing cycle and then a good one without being rebuilt:
 //   optimal (x = 0, default), infeasible, max_iterations, numerical_error, invalid_input,
 //   wrong_x (status optimal, dq = the upper bound of every joint step: violates the fixtures),
-//   out_of_bounds (status optimal, dq = 2 x the step bound), nan_x (status optimal, x = NaN).
+//   out_of_bounds (status optimal, dq = 2 x the step bound), nan_x (status optimal, x = NaN),
+//   half_step (status optimal, dq = half the upper step bound: a nonzero solution).
+// So a test can see what the controller does to it between solves, each solve reports in
+// SolveInfo::iterations the number of reset() calls so far, and in SolveInfo::kkt_residual
+// the infinity norm of the guess x it was handed (the warm start).
 
 #include <cstdlib>
 #include <cstring>
@@ -30,6 +34,8 @@ class ScriptedSolver final : public vfkit::Solver {
     if (mode == nullptr) mode = "optimal";
     vfkit::SolveInfo info;
     info.status = vfkit::SolverStatus::optimal;
+    info.iterations = resets_;
+    info.kkt_residual = x.size() > 0 ? x.cwiseAbs().maxCoeff() : 0.0;
     x.setZero();
     const int n = problem.shape.n_dq;
     if (std::strcmp(mode, "infeasible") == 0) {
@@ -46,9 +52,14 @@ class ScriptedSolver final : public vfkit::Solver {
       for (int j = 0; j < n; ++j) x[j] = 2.0 * problem.ub[j];
     } else if (std::strcmp(mode, "nan_x") == 0) {
       x.setConstant(std::numeric_limits<double>::quiet_NaN());
+    } else if (std::strcmp(mode, "half_step") == 0) {
+      for (int j = 0; j < n; ++j) x[j] = 0.5 * problem.ub[j];
     }
     return info;
   }
+  void reset() noexcept override { ++resets_; }
+
+  int resets_ = 0;
 };
 
 }  // namespace
