@@ -272,6 +272,27 @@ TEST(FailSafe, EveryFailureResetsTheSolverAndClearsTheWarmStart) {
   }
 }
 
+// A configuration of the 3-link arm whose tip is `offset` from where it is at q: Gauss-Newton
+// on the closed-form tip (finite-difference Jacobian), checked to 1e-9 m (the 1 mm ball of the
+// test assembly is then certainly satisfied).
+VectorX tip_moved_by(const VectorX& q, const Vector3& offset) {
+  const std::vector<double> links = {0.4, 0.3, 0.2};
+  const Vector3 target = planar_tip(links, q) + offset;
+  VectorX inside = q;
+  for (int it = 0; it < 50; ++it) {
+    Eigen::Matrix<double, 2, 3> J;
+    for (int j = 0; j < 3; ++j) {
+      VectorX h = inside;
+      h[j] += 1e-7;
+      J.col(j) = (planar_tip(links, h) - planar_tip(links, inside)).head<2>() / 1e-7;
+    }
+    const Eigen::Vector2d r = (target - planar_tip(links, inside)).head<2>();
+    inside += J.transpose() * (J * J.transpose()).ldlt().solve(r);
+  }
+  EXPECT_LT((planar_tip(links, inside) - target).norm(), 1e-9);
+  return inside;
+}
+
 TEST(FailSafe, HardConstraintNoMotionCanSatisfyIsInfeasibleNamesTheFixtureAndRecoversInside) {
   for (const char* solver : {"qp", "lsi"}) {
     SCOPED_TRACE(solver);
@@ -285,23 +306,7 @@ TEST(FailSafe, HardConstraintNoMotionCanSatisfyIsInfeasibleNamesTheFixtureAndRec
                 "a fixture starts beyond its forbidden boundary and cannot return within the "
                 "step bounds",
                 0);
-    // A configuration inside the boundary: Gauss-Newton on the closed-form tip (finite-
-    // difference Jacobian) puts the tip on the point.
-    const std::vector<double> links = {0.4, 0.3, 0.2};
-    const Vector3 target = planar_tip(links, q) + Vector3(0.05, 0, 0);
-    VectorX inside = q;
-    for (int it = 0; it < 50; ++it) {
-      Eigen::Matrix<double, 2, 3> J;
-      for (int j = 0; j < 3; ++j) {
-        VectorX h = inside;
-        h[j] += 1e-7;
-        J.col(j) = (planar_tip(links, h) - planar_tip(links, inside)).head<2>() / 1e-7;
-      }
-      const Eigen::Vector2d r = (target - planar_tip(links, inside)).head<2>();
-      inside += J.transpose() * (J * J.transpose()).ldlt().solve(r);
-    }
-    const double best = (planar_tip(links, inside) - target).norm();
-    ASSERT_LT(best, 1e-3);
+    const VectorX inside = tip_moved_by(q, Vector3(0.05, 0, 0));
     VectorX dq(3);
     const CycleResult r = c.step(inside, pull(0.0), dq);
     EXPECT_EQ(r.status, CycleStatus::ok) << r.reason;
@@ -393,16 +398,25 @@ TEST(FailSafe, TheQpOutOfIterationsIsASolverFailureAndTheNextCycleWithBudgetReco
   EXPECT_EQ(c.step(q, Vector6::Zero(), dq).status, CycleStatus::ok);
 }
 
-TEST(FailSafe, NonlinearFormInfeasibleStartHoldsStill) {
+TEST(FailSafe, NonlinearFormInfeasibleStartIsInfeasibleNamesTheFixtureAndRecoversInside) {
+  // sqp is deterministic (no randomness, no time budget on this problem): the same problem
+  // gets the same answer, so the status, reason and culprit are exact, cycle after cycle.
   Json doc = assembly("sqp", Json::object(), "nonlinear", Vector3(0.05, 0, 0));
   doc["bounds"]["max_joint_step"] = {1e-4};
   Built built(doc);
   Controller& c = *built.controller;
-  VectorX dq = VectorX::Constant(3, 7.0);
-  const CycleResult r = c.step(c.initial_configuration(), pull(2.0), dq);
-  EXPECT_TRUE(r.status == CycleStatus::infeasible || r.status == CycleStatus::solver_failure)
-      << to_string(r.status) << ": " << r.reason;
-  EXPECT_TRUE(dq.isZero(0.0));
+  const VectorX q = c.initial_configuration();
+  for (int cycle = 0; cycle < 3; ++cycle) {
+    SCOPED_TRACE(cycle);
+    expect_hold(c, q, pull(2.0), CycleStatus::infeasible,
+                "a fixture starts beyond its forbidden boundary and cannot return within the "
+                "step bounds",
+                0);
+  }
+  VectorX dq(3);
+  const CycleResult r = c.step(tip_moved_by(q, Vector3(0.05, 0, 0)), pull(0.0), dq);
+  EXPECT_EQ(r.status, CycleStatus::ok) << r.reason;
+  EXPECT_TRUE(dq.allFinite());
 }
 
 }  // namespace
