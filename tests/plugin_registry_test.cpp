@@ -189,7 +189,14 @@ TEST(PluginRegistry, ARefusedLinkClaimsNoNameAndALinkInsideTheFolderIsUsed) {
 }
 
 TEST(PluginRegistry, RelativeSearchPathEntriesAreRefusedNotResolvedAgainstTheWorkingFolder) {
-  const fs::path cwd = fs::current_path();
+  // Restores the working folder and VFKIT_PLUGIN_PATH even if an assertion returns early.
+  struct Restore {
+    fs::path cwd = fs::current_path();
+    ~Restore() {
+      unsetenv("VFKIT_PLUGIN_PATH");
+      fs::current_path(cwd);
+    }
+  } restore;
   fs::current_path(kPlugins);  // "good" would name a folder of plugins from here
   {
     PluginRegistry registry({"good", "./good", kPlugins / "mismatch"});
@@ -210,8 +217,6 @@ TEST(PluginRegistry, RelativeSearchPathEntriesAreRefusedNotResolvedAgainstTheWor
     EXPECT_THROW(registry.find(PluginKind::primitive, "lifetime_probe"), InputError);
     EXPECT_TRUE(any_problem_contains(registry, "'good'", "use an absolute path"));
   }
-  unsetenv("VFKIT_PLUGIN_PATH");
-  fs::current_path(cwd);
 }
 
 TEST(PluginRegistry, TwoLibrariesWithOneNameMakeTheNameUnusable) {
