@@ -202,9 +202,9 @@ TEST(PluginRegistry, RelativeSearchPathEntriesAreRefusedNotResolvedAgainstTheWor
     PluginRegistry registry({"good", "./good", kPlugins / "mismatch"});
     ASSERT_EQ(registry.search_path().size(), 1u);
     EXPECT_EQ(registry.search_path()[0], kPlugins / "mismatch");
-    EXPECT_NE(error_of([&] {
-                registry.create_primitive("lifetime_probe", {}, {});
-              }).find("search path: " + (kPlugins / "mismatch").string() + ")"),
+    EXPECT_NE(error_of([&] { registry.create_primitive("lifetime_probe", {}, {}); })
+                  .find("search path: " + (kPlugins / "mismatch").string() +
+                        "; refused relative entries: 'good' './good', use absolute paths)"),
               std::string::npos);
     EXPECT_EQ(registry.problems()[0],
               "plugin search path entry 'good' is relative and was refused (it would be "

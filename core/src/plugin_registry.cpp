@@ -91,6 +91,9 @@ std::optional<std::pair<PluginKind, std::string>> parse_file_name(const std::str
   return std::nullopt;
 }
 
+// How the problem of a relative search-path entry starts: "<this>'<entry>' is relative...".
+constexpr std::string_view kRelativeEntry = "plugin search path entry ";  // then '<entry>'
+
 // Whether `path` is `dir` or lies below it (both canonical).
 bool is_within(const fs::path& path, const fs::path& dir) {
   auto p = path.begin();
@@ -124,7 +127,7 @@ PluginRegistry::PluginRegistry(std::vector<fs::path> search_path) {
   std::set<fs::path> seen;
   for (fs::path& dir : search_path) {
     if (dir.is_relative()) {
-      index_problems_.push_back("plugin search path entry '" + dir.string() +
+      index_problems_.push_back(std::string(kRelativeEntry) + "'" + dir.string() +
                                 "' is relative and was refused (it would be resolved against "
                                 "the current directory): use an absolute path");
       continue;
@@ -333,6 +336,16 @@ const PluginRegistry::Entry& PluginRegistry::opened(PluginKind kind, std::string
     if (i > 0) message.append(":");
     message.append(search_path_[i].string());
   }
+  bool refused = false;
+  for (const std::string& problem : index_problems_) {
+    if (problem.rfind(kRelativeEntry, 0) != 0) continue;
+    message.append(refused ? " " : "; refused relative entries: ");
+    // "'<entry>'": from the opening quote to the one before " is relative".
+    const std::size_t end = problem.find("' is relative", kRelativeEntry.size());
+    message.append(problem, kRelativeEntry.size(), end + 1 - kRelativeEntry.size());
+    refused = true;
+  }
+  if (refused) message.append(", use absolute paths");
   message.append(")");
   throw InputError("", message);
 }
