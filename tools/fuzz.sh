@@ -10,10 +10,11 @@
 #   tools/fuzz.sh            # 60 s per target
 #   tools/fuzz.sh 600        # longer
 #   VFKIT_FUZZ_TARGETS="qp_solver" tools/fuzz.sh 30
+#   VFKIT_FUZZ_TARGETS=nonlinear tools/fuzz.sh 120
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 seconds=${1:-60}
-targets=(${VFKIT_FUZZ_TARGETS:-assembly qp_dump qp_solver})
+targets=(${VFKIT_FUZZ_TARGETS:-assembly qp_dump qp_solver nonlinear})
 "$root/tools/install_deps.sh"
 cd "$root"
 build=build-fuzz

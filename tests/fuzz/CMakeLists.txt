@@ -2,12 +2,14 @@
 #   fuzz_assembly   fixture-assembly file -> load_assembly -> Controller -> two cycles
 #   fuzz_qp_dump    QP dump file -> load_problem -> round trip -> qp solve
 #   fuzz_qp_solver  bytes -> small strictly convex QP -> qp (3 settings) and lsi vs an oracle
+#   fuzz_nonlinear  bytes -> small convex nonlinear problem -> sqp (several settings), judged
+#                   by duality-gap and Farkas certificates
 # With VFKIT_FUZZ (clang) they are libFuzzer programs (tools/fuzz.sh runs them). In the normal
 # build the same entry points are linked with replay_main.cpp and ctest replays the seed corpus
 # (corpus/<target>/) and every saved crash input (regressions/<target>/) through them (label
 # `fuzz`), so an input that once crashed a target stays a test.
 
-set(vfkit_fuzz_targets assembly qp_dump qp_solver)
+set(vfkit_fuzz_targets assembly qp_dump qp_solver nonlinear)
 
 # Every plugin of the tree (folder name = plugin id), for the loader target.
 set(vfkit_fuzz_all_plugins "")
@@ -24,10 +26,12 @@ set(vfkit_fuzz_plugins_assembly ${vfkit_fuzz_all_plugins})
 set(vfkit_fuzz_plugins_qp_dump qp)
 set(vfkit_fuzz_plugins_qp_solver qp lsi)
 set(vfkit_fuzz_sources_qp_solver qp_oracle.cpp)
+set(vfkit_fuzz_plugins_nonlinear sqp)
+set(vfkit_fuzz_sources_nonlinear nlp_oracle.cpp)
 if(VFKIT_FUZZ)
-  # The oracle is not under test: no coverage (its loops would drown the solvers' features
+  # The oracles are not under test: no coverage (their loops would drown the solvers' features
   # and slow libFuzzer tenfold) and no sanitizers.
-  set_source_files_properties(qp_oracle.cpp PROPERTIES
+  set_source_files_properties(qp_oracle.cpp nlp_oracle.cpp PROPERTIES
     COMPILE_OPTIONS "-fno-sanitize=fuzzer-no-link,address,undefined")
 endif()
 
