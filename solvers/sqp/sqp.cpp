@@ -244,7 +244,7 @@ class SqpSolver final : public Solver {
     gz_.noalias() = T_.transpose() * problem.g;
     if (!build_rows(problem)) return SolverStatus::infeasible;
     if (!scale_nonlinear(problem, x)) return SolverStatus::numerical_error;
-    sigma_ = std::max(gz_.norm(), y_.norm());
+    sigma_ = std::max(step_length(problem), y_.norm());
     sigma_ = std::max(sigma_, initial_violation());
     if (!std::isfinite(sigma_) || sigma_ < 1e-150) sigma_ = 1.0;
     finish_scaling();
@@ -544,6 +544,21 @@ class SqpSolver final : public Solver {
     return true;
   }
 
+  /// The length of the unconstrained step in y: |gz| where the objective's curvature in y is
+  /// (about) the identity (cholesky, diagonal). Without a change of variables (none) |g| is a
+  /// gradient, not a length (at x = 1e-3 y it is 1e3 times too large, and every tolerance in z
+  /// with it): the step is then estimated coordinate-wise as |g_i / H_ii|.
+  double step_length(const Problem& problem) const noexcept {
+    if (mode_used_ != Preconditioning::none) return gz_.norm();
+    double sum = 0.0;
+    for (int i = 0; i < n_; ++i) {
+      const double h = problem.H(i, i);
+      const double step = h > 0.0 ? problem.g[i] / h : problem.g[i];
+      sum += step * step;
+    }
+    return std::sqrt(sum);
+  }
+
   /// Largest violation at the start point, as a distance in y.
   double initial_violation() const noexcept {
     double worst = 0.0;
@@ -694,8 +709,8 @@ class SqpSolver final : public Solver {
     cols = 0;
     violation = 0.0;
     const double active_tol = std::max(1e3 * params_.feasibility_tolerance, 1e-7);
-    auto consider = [&](double value, bool equality, const auto& gradient) {
-      violation = std::max(violation, equality ? std::abs(value) : value);
+    auto consider = [&](double value, bool equality, const auto& gradient, double distance) {
+      violation = std::max(violation, equality ? std::abs(distance) : distance);
       if (equality || value >= -active_tol) {
         V_.col(cols).head(n_) = gradient;
         V_(n_, cols) = value;
@@ -704,21 +719,23 @@ class SqpSolver final : public Solver {
       }
     };
     for (int r = 0; r < m_ineq_lin_; ++r) {
-      consider(Gi_.row(r).dot(z_) - hi_[r], false, Gi_.row(r).transpose());
+      const double v = Gi_.row(r).dot(z_) - hi_[r];
+      consider(v, false, Gi_.row(r).transpose(), v);
     }
     for (int r = 0; r < m_eq_; ++r) {
-      consider(Ge_.row(r).dot(z_) - he_[r], true, Ge_.row(r).transpose());
+      const double v = Ge_.row(r).dot(z_) - he_[r];
+      consider(v, true, Ge_.row(r).transpose(), v);
     }
     for (int i = 0; i < n_; ++i) {
       if (!decoupled_[static_cast<std::size_t>(i)]) continue;
       row_.setZero();
       row_[i] = 1.0;
       if (std::isfinite(lbz_[i]) && lbz_[i] == ubz_[i]) {
-        consider(z_[i] - lbz_[i], true, row_);
+        consider(z_[i] - lbz_[i], true, row_, z_[i] - lbz_[i]);
         continue;
       }
-      if (std::isfinite(ubz_[i])) consider(z_[i] - ubz_[i], false, row_);
-      if (std::isfinite(lbz_[i])) consider(lbz_[i] - z_[i], false, -row_);
+      if (std::isfinite(ubz_[i])) consider(z_[i] - ubz_[i], false, row_, z_[i] - ubz_[i]);
+      if (std::isfinite(lbz_[i])) consider(lbz_[i] - z_[i], false, -row_, lbz_[i] - z_[i]);
     }
     if (m_nl_ > 0) {
       if (!problem.nonlinear->evaluate(x, c_, dc_) || !c_.allFinite() || !dc_.allFinite()) {
@@ -727,7 +744,18 @@ class SqpSolver final : public Solver {
       dcz_.noalias() = dc_ * T_;
       for (int j = 0; j < m_nl_; ++j) {
         const int before = cols;
-        consider(w_nl_[j] * c_[j] / sigma_, false, (w_nl_[j] * dcz_.row(j)).transpose());
+        // The column is weighted as at the start (w_nl); the violation is the distance to the
+        // linearised boundary at x itself, c / |grad_z c(x)|. The start's weight is not a
+        // distance here: where it came from sqrt(2|c|) (a length in x, not in z) it
+        // understated violations by the problem's scale (1e3 at dq ~ 1e-3: fuzz_nonlinear).
+        const double v = w_nl_[j] * c_[j] / sigma_;
+        double distance = v;
+        if (c_[j] > 0.0) {
+          const double gradient = dcz_.row(j).norm();
+          distance = gradient > 0.0 ? c_[j] / (gradient * sigma_)
+                                    : std::numeric_limits<double>::infinity();
+        }
+        consider(v, false, (w_nl_[j] * dcz_.row(j)).transpose(), distance);
         nl_column_[static_cast<std::size_t>(j)] = cols > before ? before : -1;
       }
     }
