@@ -176,6 +176,13 @@ OptimalityCertificate certify_optimal(const NlpInstance& p, const Eigen::Ref<con
   best.gap = std::numeric_limits<double>::infinity();
   const double size = 1.0 + y.lpNorm<Eigen::Infinity>();
   const double f_scale = 1.0 + std::abs(nlp_objective(p, y)) + grad.norm() * (1.0 + y.norm());
+  // Multipliers by least squares in the metric of H^-1 (H = L L'): min |L^-1 (grad f + E mu)|.
+  // W >= H, so the gap's quadratic term 0.5 r'W^-1 r is at most 0.5 |L^-1 r|^2, the quantity
+  // minimised; in plain Euclidean least squares a residual of 1e-9 along a nearly free slack
+  // (H_ss = 1e-12) would cost 1e-6 of gap.
+  const Eigen::LLT<MatrixX> h_llt(p.H);
+  const auto L = h_llt.matrixL();
+  const VectorX grad_h = L.solve(grad);
   for (const double threshold : {1e-10, 1e-8, 1e-6, 1e-4}) {
     std::vector<int> active;
     for (std::size_t i = 0; i < sides.size(); ++i) {
@@ -188,10 +195,11 @@ OptimalityCertificate certify_optimal(const NlpInstance& p, const Eigen::Ref<con
     VectorX norms(k);
     for (int i = 0; i < k; ++i) {
       const Side& s = sides[static_cast<std::size_t>(active[static_cast<std::size_t>(i)])];
-      norms[i] = s.a.norm();
-      E.col(i) = s.a / norms[i];
+      E.col(i) = L.solve(s.a);
+      norms[i] = E.col(i).norm();
+      E.col(i) /= norms[i];
     }
-    const VectorX mu = nnls(E, -grad);
+    const VectorX mu = nnls(E, -grad_h);
     // The Lagrangian f + sum lambda c: Hessian W = H + sum_balls lambda C'C, gradient at y r.
     MatrixX W = p.H;
     VectorX r = grad;
@@ -214,7 +222,7 @@ OptimalityCertificate certify_optimal(const NlpInstance& p, const Eigen::Ref<con
     if (gap < best.gap) {
       best.gap = gap;
       best.complementarity = comp;
-      best.stationarity = r.norm();
+      best.stationarity = L.solve(r).norm();
       best.active = k;
     }
   }

@@ -72,7 +72,7 @@ struct OptimalityCertificate {
   double gap = 0.0;    ///< f(y) - d(lambda) >= f(y) - f* (if y is feasible)
   double scale = 1.0;  ///< 1 + |f(y)| + |grad f(y)| (1 + |y|): the objective's natural size
   double complementarity = 0.0;  ///< -sum lambda_i c_i(y), part of the gap
-  double stationarity = 0.0;     ///< |grad f + sum lambda grad c| (2-norm)
+  double stationarity = 0.0;     ///< |L^-1 (grad f + sum lambda grad c)|, H = L L'
   int active = 0;                ///< constraints given a multiplier
 };
 /// The best certificate over a few activity thresholds (each is a valid bound).
