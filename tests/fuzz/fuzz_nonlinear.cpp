@@ -109,7 +109,9 @@ int add_slack(NlpInstance& p, Bytes& in, const vfkit::SlackLink& link, double va
               std::vector<double>& h, std::vector<double>& up, std::vector<double>& vs) {
   const int index = p.n_dq + static_cast<int>(p.slacks.size());
   p.slacks.push_back(link);
-  h.push_back(std::ldexp(1.0 + (in.next() % 4) / 4.0, in.next() % 48 - 40));
+  const int exponent = in.next() % 48 - 40;  // two statements: the order of reads is fixed
+  const double mantissa = 1.0 + (in.next() % 4) / 4.0;
+  h.push_back(std::ldexp(mantissa, exponent));
   up.push_back((1 + in.next()) / 64.0);
   vs.push_back(var_scale);
   return index;
@@ -475,6 +477,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static Posed posed;
   pose(p, posed);
   g_current = &p;
+  if (std::getenv("VFKIT_FUZZ_VERBOSE") != nullptr) print(p);
   ++g_tally.inputs;
   if (p.planted) ++g_tally.planted;
   CHECK(!p.planted || vfkit::fuzz::nlp_violation(p, p.y_planted) <= 0.0,
