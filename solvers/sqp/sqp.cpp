@@ -748,10 +748,24 @@ class SqpSolver final : public Solver {
         // linearised boundary at x itself, c / |grad_z c(x)|. The start's weight is not a
         // distance here: where it came from sqrt(2|c|) (a length in x, not in z) it
         // understated violations by the problem's scale (1e3 at dq ~ 1e-3: fuzz_nonlinear).
+        // A slack counts at most kSlackDominance times dq's part of the gradient, as in
+        // scale_slacks: a start where the row's dq-gradient vanished (a ball's centre) leaves
+        // a nearly free slack unscaled, its z-gradient 1e4 times dq's, and a violation that
+        // the slack could fix invisible (fuzz_nonlinear: `optimal` 5e-3 m outside two soft
+        // balls at dq ~ 0.1). The violation then stays, for restore_feasibility to fix.
         const double v = w_nl_[j] * c_[j] / sigma_;
         double distance = v;
         if (c_[j] > 0.0) {
-          const double gradient = dcz_.row(j).norm();
+          const double dq_part = dcz_.row(j).head(n_dq_).norm();
+          double gradient2 = dq_part * dq_part;
+          for (int k = 0; k < problem.shape.n_slack; ++k) {
+            const SlackLink& link = problem.slacks[static_cast<std::size_t>(k)];
+            if (!link.nonlinear || link.row != j) continue;
+            const double slack_part =
+                std::min(std::abs(dcz_(j, n_dq_ + k)), kSlackDominance * dq_part);
+            gradient2 += slack_part * slack_part;
+          }
+          const double gradient = std::sqrt(gradient2);
           distance = gradient > 0.0 ? c_[j] / (gradient * sigma_)
                                     : std::numeric_limits<double>::infinity();
         }
