@@ -333,6 +333,15 @@ void print(const NlpInstance& p) {
 }
 
 const NlpInstance* g_current = nullptr;
+const std::uint8_t* g_data = nullptr;  // the input, printed with a new worst case
+std::size_t g_size = 0;
+
+// Prints the input in hex (it may not be kept in the corpus: it added no coverage).
+void print_input(const char* what, double value) {
+  std::fprintf(stderr, "fuzz_nonlinear: new worst %s %.3g, input:", what, value);
+  for (std::size_t i = 0; i < g_size; ++i) std::fprintf(stderr, "%02x", g_data[i]);
+  std::fprintf(stderr, "\n");
+}
 
 // VFKIT_FUZZ_CHECK, printing the problem first.
 #define CHECK(condition, ...)                                    \
@@ -394,8 +403,14 @@ void check(const std::string& name, const NlpInstance& p, const vfkit::SolveInfo
       const double v = vfkit::fuzz::nlp_violation(p, y);
       const vfkit::fuzz::OptimalityCertificate cert = vfkit::fuzz::certify_optimal(p, y);
       const double rel_gap = cert.gap / cert.scale;
-      g_tally.worst_violation = std::max(g_tally.worst_violation, v / size);
-      if (gap_tolerance == kGap) g_tally.worst_gap = std::max(g_tally.worst_gap, rel_gap);
+      if (v / size > g_tally.worst_violation) {
+        g_tally.worst_violation = v / size;
+        if (v / size > 1e-8) print_input("relative violation", v / size);
+      }
+      if (gap_tolerance == kGap && rel_gap > g_tally.worst_gap) {
+        g_tally.worst_gap = rel_gap;
+        if (rel_gap > 1e-8) print_input("relative gap", rel_gap);
+      }
       if (p.scale <= 1e-2) {
         g_tally.worst_controller_violation =
             std::max(g_tally.worst_controller_violation, v * p.scale);
@@ -472,6 +487,8 @@ vfkit::PluginPtr<vfkit::Solver>& solver(std::size_t index) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   Bytes in(data, size);
+  g_data = data;
+  g_size = size;
   const NlpInstance p = decode(in);
   const std::size_t variant = static_cast<std::size_t>(in.next()) % variants().size();
   static Posed posed;
