@@ -752,22 +752,31 @@ class SqpSolver final : public Solver {
         // scale_slacks: a start where the row's dq-gradient vanished (a ball's centre) leaves
         // a nearly free slack unscaled, its z-gradient 1e4 times dq's, and a violation that
         // the slack could fix invisible (fuzz_nonlinear: `optimal` 5e-3 m outside two soft
-        // balls at dq ~ 0.1). The violation then stays, for restore_feasibility to fix.
+        // balls at dq ~ 0.1). And it counts only for the part of c it can take up before its
+        // cap: beyond that dq alone must move (a slack at its cap hid a violation of 4e-7 of
+        // the problem's scale). The violation then stays, for restore_feasibility to fix.
         const double v = w_nl_[j] * c_[j] / sigma_;
         double distance = v;
         if (c_[j] > 0.0) {
           const double dq_part = dcz_.row(j).head(n_dq_).norm();
           double gradient2 = dq_part * dq_part;
+          double room = 0.0;  // how far the row's slack can still rise (c falls as much)
           for (int k = 0; k < problem.shape.n_slack; ++k) {
             const SlackLink& link = problem.slacks[static_cast<std::size_t>(k)];
             if (!link.nonlinear || link.row != j) continue;
-            const double slack_part =
-                std::min(std::abs(dcz_(j, n_dq_ + k)), kSlackDominance * dq_part);
+            const int s = n_dq_ + k;
+            const double slack_part = std::min(std::abs(dcz_(j, s)), kSlackDominance * dq_part);
             gradient2 += slack_part * slack_part;
+            room += is_infinite(problem.ub[s]) ? std::numeric_limits<double>::infinity()
+                                               : std::max(0.0, problem.ub[s] - x[s]);
           }
-          const double gradient = std::sqrt(gradient2);
-          distance = gradient > 0.0 ? c_[j] / (gradient * sigma_)
-                                    : std::numeric_limits<double>::infinity();
+          const double inf = std::numeric_limits<double>::infinity();
+          if (room >= c_[j]) {
+            const double gradient = std::sqrt(gradient2);
+            distance = gradient > 0.0 ? c_[j] / (gradient * sigma_) : inf;
+          } else {
+            distance = dq_part > 0.0 ? (c_[j] - room) / (dq_part * sigma_) : inf;
+          }
         }
         consider(v, false, (w_nl_[j] * dcz_.row(j)).transpose(), distance);
         nl_column_[static_cast<std::size_t>(j)] = cols > before ? before : -1;
