@@ -246,6 +246,14 @@ class SqpSolver final : public Solver {
     if (!scale_nonlinear(problem, x)) return SolverStatus::numerical_error;
     sigma_ = std::max(step_length(problem), y_.norm());
     sigma_ = std::max(sigma_, initial_violation());
+    // The result is judged against the problem's size with each slack in its unscaled
+    // Cholesky coordinate (D y): a slack column shrunk by d (scale_slacks) has y_s = y0_s / d,
+    // which says nothing about that size; with d = 1e-29 (a later pass at a slack whose row
+    // had no dq-gradient left) it made sigma 1e18 and the feasibility test as loose
+    // (fuzz_nonlinear: `optimal` 0.7 outside a ball). SLSQP itself keeps sigma.
+    const double size = std::max(std::max(step_length(problem), y_.cwiseProduct(col_scale_).norm()),
+                                 initial_violation());
+    feasibility_scale_ = size > 0.0 && std::isfinite(size) ? std::max(1.0, sigma_ / size) : 1.0;
     if (!std::isfinite(sigma_) || sigma_ < 1e-150) sigma_ = 1.0;
     finish_scaling();
     if (m_eq_ > n_) return SolverStatus::invalid_input;  // SLSQP takes at most n equalities
@@ -793,7 +801,9 @@ class SqpSolver final : public Solver {
   double restore_feasibility(const Problem& problem, Eigen::Ref<VectorX> x, int& cols,
                              double violation) noexcept {
     for (int step = 0;
-         step < 3 && violation > 0.1 * params_.feasibility_tolerance && violation < 1e-3; ++step) {
+         step < 3 && violation * feasibility_scale_ > 0.1 * params_.feasibility_tolerance &&
+         violation < 1e-3;
+         ++step) {
       const int rank = orthogonalise(cols, n_);
       // R' y = b over the kept columns, b = -max(v, 0) (equalities: -v); d = Q y.
       for (int i = 0; i < rank; ++i) {
@@ -840,7 +850,7 @@ class SqpSolver final : public Solver {
     apply_t_inverse_transpose(grad_z_, residual_);
     kkt_residual = sigma_ * residual_.cwiseAbs().maxCoeff();
 
-    const bool feasible = violation <= params_.feasibility_tolerance;
+    const bool feasible = violation * feasibility_scale_ <= params_.feasibility_tolerance;
     const bool stationary = stationarity <= params_.kkt_tolerance;
     if (feasible && stationary) return SolverStatus::optimal;
     if (!feasible && infeasibility_certified(cols)) return SolverStatus::infeasible;
@@ -934,6 +944,7 @@ class SqpSolver final : public Solver {
   Eigen::LLT<MatrixX> llt_;
   std::vector<char> decoupled_;
   double sigma_ = 1.0;
+  double feasibility_scale_ = 1.0;  // sigma / the problem's size without shrunk slacks (>= 1)
   VectorX gz_, y_, z_, last_z_, lbz_, ubz_, x_eval_, row_;
 
   MatrixX Gi_;  // inequality rows over z (unit length): Gi z <= hi
