@@ -778,13 +778,12 @@ class SqpSolver final : public Solver {
             room += is_infinite(problem.ub[s]) ? std::numeric_limits<double>::infinity()
                                                : std::max(0.0, problem.ub[s] - x[s]);
           }
+          // The slack's share (at most its room) along the whole gradient, the rest along dq.
           const double inf = std::numeric_limits<double>::infinity();
-          if (room >= c_[j]) {
-            const double gradient = std::sqrt(gradient2);
-            distance = gradient > 0.0 ? c_[j] / (gradient * sigma_) : inf;
-          } else {
-            distance = dq_part > 0.0 ? (c_[j] - room) / (dq_part * sigma_) : inf;
-          }
+          const double gradient = std::sqrt(gradient2);
+          const double share = std::min(room, c_[j]);
+          distance = gradient > 0.0 ? share / (gradient * sigma_) : inf;
+          if (c_[j] > share) distance += dq_part > 0.0 ? (c_[j] - share) / (dq_part * sigma_) : inf;
         }
         consider(v, false, (w_nl_[j] * dcz_.row(j)).transpose(), distance);
         nl_column_[static_cast<std::size_t>(j)] = cols > before ? before : -1;
