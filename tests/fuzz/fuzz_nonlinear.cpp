@@ -33,6 +33,10 @@
 //    from above for any multipliers, so a suboptimal y cannot pass, and for the exact
 //    optimum it is 0 (KKT holds: the problem is convex and, planted, strictly feasible).
 //    A warm re-solve of the same problem, if optimal, is held to the same checks.
+//  Solvers: sqp with max_time 10 (the time cap out of the way) cold, then warm from its own
+//  answer; and one of seven settings picked by the byte after the problem (the defaults with
+//  the 1 ms CPU cap, diagonal, none, max_passes 1, tolerance 1e-6, the wall-clock cap,
+//  max_iterations 5).
 //  - infeasible: never on a planted problem; otherwise confirmed by a Farkas certificate at
 //    the returned point where one is found (counted "proved"), else counted "unconfirmed".
 //  - max_iterations: a reported failure; x must be finite and within the bounds (the
@@ -76,7 +80,9 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // by sigma |T|: up to about 1e2 times 1e-9 here (|T| <= 1/sqrt(0.05) on dq, slack columns
 // scaled so that they move their row at most 100 times as much as dq does). The controller's
 // own check (kFeasibilityTolerance 1e-9 in m or rad) is absolute; at its scales (dq ~ 1e-3,
-// s <= 1e-2 here) that is 1e-7 or more relative, the same bound.
+// s <= 1e-2 here) that is 1e-7 or more relative, the same bound. Measured after the sqp fixes
+// this target found (docs/safety.md): at most 8.9e-10 on 5755 replayed inputs; the wrong
+// answers it caught were 2e-7 to 1 (relative).
 constexpr double kFeasibility = 1e-7;
 // Duality gap of an `optimal` answer relative to 1 + |f| + |grad f| (1 + |y|): a first-order
 // change of f under the feasibility error above is |grad f| times it, and sqp's stationarity
