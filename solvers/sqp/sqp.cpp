@@ -850,7 +850,18 @@ class SqpSolver final : public Solver {
     kkt_residual = sigma_ * residual_.cwiseAbs().maxCoeff();
 
     const bool feasible = violation * feasibility_scale_ <= params_.feasibility_tolerance;
-    const bool stationary = stationarity <= params_.kkt_tolerance;
+    // Complementarity too: a constraint counted active within active_tol that is not quite
+    // active may not carry a large multiplier. Two nearly parallel ones (a nearly free
+    // slack's cap and its row, whose whole range in z is 1e-9 when the slack column is left
+    // unscaled) otherwise cancel with multipliers of 2e6 and supply any dq-gradient:
+    // fuzz_nonlinear, `optimal` 2.5 % above the optimum with the slack 20 % below its cap.
+    double complementarity = 0.0;
+    for (int k = 0; k < cols; ++k) {
+      if (is_equality_[static_cast<std::size_t>(k)]) continue;
+      complementarity = std::max(complementarity, lambda_[k] * std::max(0.0, -V_(n_, k)));
+    }
+    const bool stationary =
+        stationarity <= params_.kkt_tolerance && complementarity <= params_.kkt_tolerance;
     if (feasible && stationary) return SolverStatus::optimal;
     if (!feasible && infeasibility_certified(cols)) return SolverStatus::infeasible;
     if (capped_ || result == NLOPT_MAXEVAL_REACHED || result == NLOPT_MAXTIME_REACHED) {
