@@ -34,9 +34,9 @@
 //    optimum it is 0 (KKT holds: the problem is convex and, planted, strictly feasible).
 //    A warm re-solve of the same problem, if optimal, is held to the same checks.
 //  Solvers: sqp with max_time 10 (the time cap out of the way) cold, then warm from its own
-//  answer; and one of seven settings picked by the byte after the problem (the defaults with
+//  answer; and one of eight settings picked by the byte after the problem (the defaults with
 //  the 1 ms CPU cap, diagonal, none, max_passes 1, tolerance 1e-6, the wall-clock cap,
-//  max_iterations 5).
+//  max_iterations 5 and 7).
 //  - infeasible: never on a planted problem; otherwise confirmed by a Farkas certificate at
 //    the returned point where one is found (counted "proved"), else counted "unconfirmed".
 //  - max_iterations: a reported failure; x must be finite and within the bounds (the
@@ -101,6 +101,7 @@ class Bytes {
  public:
   Bytes(const std::uint8_t* data, std::size_t size) : data_(data), size_(size) {}
   int next() { return pos_ < size_ ? data_[pos_++] : 0; }
+  std::size_t position() const { return pos_; }
   // A value in [-range, range) in steps of range / 128: exact binary fractions.
   double signed_unit(double range) { return (next() - 128) * (range / 128.0); }
 
@@ -487,6 +488,8 @@ const std::vector<Setting>& variants() {
       {"sqp (tolerance 1e-6)", Json{{"tolerance", 1e-6}, {"max_time", 10}}},
       {"sqp (wall clock cap 1 ms)", Json{{"time_cap_clock", "wall"}}},
       {"sqp (max_iterations 5)", Json{{"max_iterations", 5}, {"max_time", 10}}},
+      // Stops SLSQP mid-solve as the time cap does under load (fix 7 of docs/safety.md).
+      {"sqp (max_iterations 7)", Json{{"max_iterations", 7}, {"max_time", 10}}},
   };
   return all;
 }
@@ -510,7 +513,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   g_data = data;
   g_size = size;
   const NlpInstance p = decode(in);
+  const std::size_t variant_byte = in.position();
   const std::size_t variant = static_cast<std::size_t>(in.next()) % variants().size();
+  if (std::getenv("VFKIT_FUZZ_VERBOSE") != nullptr) {
+    std::fprintf(stderr, "setting: %s (byte %zu of %zu)\n", variants()[variant].name, variant_byte,
+                 size);
+  }
   static Posed posed;
   pose(p, posed);
   g_current = &p;
