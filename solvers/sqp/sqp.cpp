@@ -244,8 +244,16 @@ class SqpSolver final : public Solver {
     gz_.noalias() = T_.transpose() * problem.g;
     if (!build_rows(problem)) return SolverStatus::infeasible;
     if (!scale_nonlinear(problem, x)) return SolverStatus::numerical_error;
-    sigma_ = std::max(gz_.norm(), y_.norm());
+    sigma_ = std::max(step_length(problem), y_.norm());
     sigma_ = std::max(sigma_, initial_violation());
+    // The result is judged against the problem's size with each slack in its unscaled
+    // Cholesky coordinate (D y): a slack column shrunk by d (scale_slacks) has y_s = y0_s / d,
+    // which says nothing about that size; with d = 1e-29 (a later pass at a slack whose row
+    // had no dq-gradient left) it made sigma 1e18 and the feasibility test as loose
+    // (fuzz_nonlinear: `optimal` 0.7 outside a ball). SLSQP itself keeps sigma.
+    const double size = std::max(std::max(step_length(problem), y_.cwiseProduct(col_scale_).norm()),
+                                 initial_violation());
+    feasibility_scale_ = size > 0.0 && std::isfinite(size) ? std::max(1.0, sigma_ / size) : 1.0;
     if (!std::isfinite(sigma_) || sigma_ < 1e-150) sigma_ = 1.0;
     finish_scaling();
     if (m_eq_ > n_) return SolverStatus::invalid_input;  // SLSQP takes at most n equalities
@@ -544,6 +552,21 @@ class SqpSolver final : public Solver {
     return true;
   }
 
+  /// The length of the unconstrained step in y: |gz| where the objective's curvature in y is
+  /// (about) the identity (cholesky, diagonal). Without a change of variables (none) |g| is a
+  /// gradient, not a length (at x = 1e-3 y it is 1e3 times too large, and every tolerance in z
+  /// with it): the step is then estimated coordinate-wise as |g_i / H_ii|.
+  double step_length(const Problem& problem) const noexcept {
+    if (mode_used_ != Preconditioning::none) return gz_.norm();
+    double sum = 0.0;
+    for (int i = 0; i < n_; ++i) {
+      const double h = problem.H(i, i);
+      const double step = h > 0.0 ? problem.g[i] / h : problem.g[i];
+      sum += step * step;
+    }
+    return std::sqrt(sum);
+  }
+
   /// Largest violation at the start point, as a distance in y.
   double initial_violation() const noexcept {
     double worst = 0.0;
@@ -694,8 +717,8 @@ class SqpSolver final : public Solver {
     cols = 0;
     violation = 0.0;
     const double active_tol = std::max(1e3 * params_.feasibility_tolerance, 1e-7);
-    auto consider = [&](double value, bool equality, const auto& gradient) {
-      violation = std::max(violation, equality ? std::abs(value) : value);
+    auto consider = [&](double value, bool equality, const auto& gradient, double distance) {
+      violation = std::max(violation, equality ? std::abs(distance) : distance);
       if (equality || value >= -active_tol) {
         V_.col(cols).head(n_) = gradient;
         V_(n_, cols) = value;
@@ -704,21 +727,23 @@ class SqpSolver final : public Solver {
       }
     };
     for (int r = 0; r < m_ineq_lin_; ++r) {
-      consider(Gi_.row(r).dot(z_) - hi_[r], false, Gi_.row(r).transpose());
+      const double v = Gi_.row(r).dot(z_) - hi_[r];
+      consider(v, false, Gi_.row(r).transpose(), v);
     }
     for (int r = 0; r < m_eq_; ++r) {
-      consider(Ge_.row(r).dot(z_) - he_[r], true, Ge_.row(r).transpose());
+      const double v = Ge_.row(r).dot(z_) - he_[r];
+      consider(v, true, Ge_.row(r).transpose(), v);
     }
     for (int i = 0; i < n_; ++i) {
       if (!decoupled_[static_cast<std::size_t>(i)]) continue;
       row_.setZero();
       row_[i] = 1.0;
       if (std::isfinite(lbz_[i]) && lbz_[i] == ubz_[i]) {
-        consider(z_[i] - lbz_[i], true, row_);
+        consider(z_[i] - lbz_[i], true, row_, z_[i] - lbz_[i]);
         continue;
       }
-      if (std::isfinite(ubz_[i])) consider(z_[i] - ubz_[i], false, row_);
-      if (std::isfinite(lbz_[i])) consider(lbz_[i] - z_[i], false, -row_);
+      if (std::isfinite(ubz_[i])) consider(z_[i] - ubz_[i], false, row_, z_[i] - ubz_[i]);
+      if (std::isfinite(lbz_[i])) consider(lbz_[i] - z_[i], false, -row_, lbz_[i] - z_[i]);
     }
     if (m_nl_ > 0) {
       if (!problem.nonlinear->evaluate(x, c_, dc_) || !c_.allFinite() || !dc_.allFinite()) {
@@ -727,7 +752,40 @@ class SqpSolver final : public Solver {
       dcz_.noalias() = dc_ * T_;
       for (int j = 0; j < m_nl_; ++j) {
         const int before = cols;
-        consider(w_nl_[j] * c_[j] / sigma_, false, (w_nl_[j] * dcz_.row(j)).transpose());
+        // The column is weighted as at the start (w_nl); the violation is the distance to the
+        // linearised boundary at x itself, c / |grad_z c(x)|. The start's weight is not a
+        // distance here: where it came from sqrt(2|c|) (a length in x, not in z) it
+        // understated violations by the problem's scale (1e3 at dq ~ 1e-3: fuzz_nonlinear).
+        // A slack counts at most kSlackDominance times dq's part of the gradient, as in
+        // scale_slacks: a start where the row's dq-gradient vanished (a ball's centre) leaves
+        // a nearly free slack unscaled, its z-gradient 1e4 times dq's, and a violation that
+        // the slack could fix invisible (fuzz_nonlinear: `optimal` 5e-3 m outside two soft
+        // balls at dq ~ 0.1). And it counts only for the part of c it can take up before its
+        // cap: beyond that dq alone must move (a slack at its cap hid a violation of 4e-7 of
+        // the problem's scale). The violation then stays, for restore_feasibility to fix.
+        const double v = w_nl_[j] * c_[j] / sigma_;
+        double distance = v;
+        if (c_[j] > 0.0) {
+          const double dq_part = dcz_.row(j).head(n_dq_).norm();
+          double gradient2 = dq_part * dq_part;
+          double room = 0.0;  // how far the row's slack can still rise (c falls as much)
+          for (int k = 0; k < problem.shape.n_slack; ++k) {
+            const SlackLink& link = problem.slacks[static_cast<std::size_t>(k)];
+            if (!link.nonlinear || link.row != j) continue;
+            const int s = n_dq_ + k;
+            const double slack_part = std::min(std::abs(dcz_(j, s)), kSlackDominance * dq_part);
+            gradient2 += slack_part * slack_part;
+            room += is_infinite(problem.ub[s]) ? std::numeric_limits<double>::infinity()
+                                               : std::max(0.0, problem.ub[s] - x[s]);
+          }
+          // The slack's share (at most its room) along the whole gradient, the rest along dq.
+          const double inf = std::numeric_limits<double>::infinity();
+          const double gradient = std::sqrt(gradient2);
+          const double share = std::min(room, c_[j]);
+          distance = gradient > 0.0 ? share / (gradient * sigma_) : inf;
+          if (c_[j] > share) distance += dq_part > 0.0 ? (c_[j] - share) / (dq_part * sigma_) : inf;
+        }
+        consider(v, false, (w_nl_[j] * dcz_.row(j)).transpose(), distance);
         nl_column_[static_cast<std::size_t>(j)] = cols > before ? before : -1;
       }
     }
@@ -742,7 +800,9 @@ class SqpSolver final : public Solver {
   double restore_feasibility(const Problem& problem, Eigen::Ref<VectorX> x, int& cols,
                              double violation) noexcept {
     for (int step = 0;
-         step < 3 && violation > 0.1 * params_.feasibility_tolerance && violation < 1e-3; ++step) {
+         step < 3 && violation * feasibility_scale_ > 0.1 * params_.feasibility_tolerance &&
+         violation < 1e-3;
+         ++step) {
       const int rank = orthogonalise(cols, n_);
       // R' y = b over the kept columns, b = -max(v, 0) (equalities: -v); d = Q y.
       for (int i = 0; i < rank; ++i) {
@@ -789,8 +849,19 @@ class SqpSolver final : public Solver {
     apply_t_inverse_transpose(grad_z_, residual_);
     kkt_residual = sigma_ * residual_.cwiseAbs().maxCoeff();
 
-    const bool feasible = violation <= params_.feasibility_tolerance;
-    const bool stationary = stationarity <= params_.kkt_tolerance;
+    const bool feasible = violation * feasibility_scale_ <= params_.feasibility_tolerance;
+    // Complementarity too: a constraint counted active within active_tol that is not quite
+    // active may not carry a large multiplier. Two nearly parallel ones (a nearly free
+    // slack's cap and its row, whose whole range in z is 1e-9 when the slack column is left
+    // unscaled) otherwise cancel with multipliers of 2e6 and supply any dq-gradient:
+    // fuzz_nonlinear, `optimal` 2.5 % above the optimum with the slack 20 % below its cap.
+    double complementarity = 0.0;
+    for (int k = 0; k < cols; ++k) {
+      if (is_equality_[static_cast<std::size_t>(k)]) continue;
+      complementarity = std::max(complementarity, lambda_[k] * std::max(0.0, -V_(n_, k)));
+    }
+    const bool stationary =
+        stationarity <= params_.kkt_tolerance && complementarity <= params_.kkt_tolerance;
     if (feasible && stationary) return SolverStatus::optimal;
     if (!feasible && infeasibility_certified(cols)) return SolverStatus::infeasible;
     if (capped_ || result == NLOPT_MAXEVAL_REACHED || result == NLOPT_MAXTIME_REACHED) {
@@ -883,6 +954,7 @@ class SqpSolver final : public Solver {
   Eigen::LLT<MatrixX> llt_;
   std::vector<char> decoupled_;
   double sigma_ = 1.0;
+  double feasibility_scale_ = 1.0;  // sigma / the problem's size without shrunk slacks (>= 1)
   VectorX gz_, y_, z_, last_z_, lbz_, ubz_, x_eval_, row_;
 
   MatrixX Gi_;  // inequality rows over z (unit length): Gi z <= hi
