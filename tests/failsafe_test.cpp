@@ -357,6 +357,30 @@ TEST(FailSafe, ASolutionBeyondAHardConstraintIsUnsafeAndNamesTheFixture) {
   EXPECT_EQ(c.step(q, pull(2.0), dq).status, CycleStatus::ok);
 }
 
+// A soft nonlinear ball (preferred 50 um, limit 100 um) whose tip starts 105 um from its
+// centre, and a solver that says optimal for dq = 0 with the slack 0.9e-9 past its bound. The
+// bound's tolerance is 1e-9, but the slack is in m^2 / 2: used as given it would admit
+// |e| <= sqrt(r_l^2 + 1.8e-9) = 108.6 um, and the 105 um start would pass as ok, 5 um beyond
+// the forbidden boundary. The slack counts only up to its bound.
+TEST(FailSafe, ASlackPastItsBoundDoesNotWidenTheForbiddenBoundary) {
+  Json doc = assembly("scripted_solver", Json::object(), "nonlinear", Vector3(105e-6, 0, 0));
+  doc["fixtures"][0]["constraint"] = {
+      {"form", "nonlinear"}, {"preferred", 50e-6}, {"limit", 100e-6}, {"slack_weight", 1.0}};
+  Script script("slack_past_bound");
+  Built built(doc);
+  Controller& c = *built.controller;
+  const VectorX q = c.initial_configuration();
+  expect_hold(c, q, Vector6::Zero(), CycleStatus::unsafe_solution,
+              "the solver's motion violates a hard constraint or bound", 0);
+  // Within the limit (95 um), the same slack is harmless: ok.
+  doc["fixtures"][0]["params"]["point"][0] =
+      doc["fixtures"][0]["params"]["point"][0].get<double>() - 10e-6;
+  Built inside(doc);
+  VectorX dq(3);
+  const CycleResult r = inside.controller->step(q, Vector6::Zero(), dq);
+  EXPECT_EQ(r.status, CycleStatus::ok) << r.reason;
+}
+
 TEST(FailSafe, ASolutionBeyondTheStepBoundsIsUnsafeWithNoFixtureToBlame) {
   Script script("out_of_bounds");  // dq = 2 x the step bound, no constraint to violate
   Built built(assembly("scripted_solver", Json::object(), "linear", Vector3::Zero(), false));

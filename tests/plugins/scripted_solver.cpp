@@ -4,7 +4,9 @@
 //   optimal (x = 0, default), infeasible, max_iterations, numerical_error, invalid_input,
 //   wrong_x (status optimal, dq = the upper bound of every joint step: violates the fixtures),
 //   out_of_bounds (status optimal, dq = 2 x the step bound), nan_x (status optimal, x = NaN),
-//   half_step (status optimal, dq = half the upper step bound: a nonzero solution).
+//   half_step (status optimal, dq = half the upper step bound: a nonzero solution),
+//   slack_past_bound (status optimal, dq = 0, every slack 0.9e-9 above its upper bound: within
+//   the bounds' tolerance, but it must not widen the forbidden boundary).
 // So a test can see what the controller does to it between solves, each solve reports in
 // SolveInfo::iterations the number of reset() calls so far, and in SolveInfo::kkt_residual
 // the infinity norm of the guess x it was handed (the warm start).
@@ -54,6 +56,8 @@ class ScriptedSolver final : public vfkit::Solver {
       x.setConstant(std::numeric_limits<double>::quiet_NaN());
     } else if (std::strcmp(mode, "half_step") == 0) {
       for (int j = 0; j < n; ++j) x[j] = 0.5 * problem.ub[j];
+    } else if (std::strcmp(mode, "slack_past_bound") == 0) {
+      for (int j = n; j < problem.shape.n(); ++j) x[j] = problem.ub[j] + 0.9e-9;
     }
     return info;
   }
