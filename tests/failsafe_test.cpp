@@ -145,9 +145,11 @@ TEST(FailSafe, NonFiniteWrenchEachComponentHoldsAndRecovers) {
   }
 }
 
-TEST(FailSafe, NaNJacobianAtAChosenConfigurationIsAKinematicsErrorAndRecovers) {
+// The test robot nan_arm failing, in the way `failure` names, past q[0] = 0.5: a good cycle
+// at q = (0.2, 0.3), the failure at (0.6, 0.3) with exactly `reason`, then recovery.
+void expect_kinematics_failure_holds_and_recovers(const char* failure, const char* reason) {
   Json doc = assembly("qp");
-  doc["robot"] = {{"plugin", "nan_arm"}, {"params", {{"nan_above", 0.5}}}, {"q0", {0.2, 0.3}}};
+  doc["robot"] = {{"plugin", "nan_arm"}, {"params", {{failure, 0.5}}}, {"q0", {0.2, 0.3}}};
   doc["fixtures"][0]["params"]["point"] = {0.6, 0.3, 0.0};
   doc["fixtures"][0].erase("constraint");
   Built built(doc);
@@ -156,9 +158,13 @@ TEST(FailSafe, NaNJacobianAtAChosenConfigurationIsAKinematicsErrorAndRecovers) {
   good << 0.2, 0.3;
   bad << 0.6, 0.3;
   expect_recovers(c, good);
-  expect_hold(c, bad, pull(2.0), CycleStatus::kinematics_error,
-              "a task frame has a non-finite pose or Jacobian", -1);
+  expect_hold(c, bad, pull(2.0), CycleStatus::kinematics_error, reason, -1);
   expect_recovers(c, good);
+}
+
+TEST(FailSafe, NaNJacobianAtAChosenConfigurationIsAKinematicsErrorAndRecovers) {
+  expect_kinematics_failure_holds_and_recovers("nan_above",
+                                               "a task frame has a non-finite pose or Jacobian");
 }
 
 TEST(FailSafe, DqOfTheWrongSizeHoldsAndRecovers) {
@@ -173,19 +179,8 @@ TEST(FailSafe, DqOfTheWrongSizeHoldsAndRecovers) {
 }
 
 TEST(FailSafe, RobotKinematicsFailureAtAChosenConfigurationHoldsAndRecovers) {
-  Json doc = assembly("qp");
-  doc["robot"] = {{"plugin", "nan_arm"}, {"params", {{"fail_above", 0.5}}}, {"q0", {0.2, 0.3}}};
-  doc["fixtures"][0]["params"]["point"] = {0.6, 0.3, 0.0};
-  doc["fixtures"][0].erase("constraint");
-  Built built(doc);
-  Controller& c = *built.controller;
-  VectorX good(2), bad(2);
-  good << 0.2, 0.3;
-  bad << 0.6, 0.3;
-  expect_recovers(c, good);
-  expect_hold(c, bad, pull(2.0), CycleStatus::kinematics_error,
-              "the robot could not compute its kinematics at q", -1);
-  expect_recovers(c, good);
+  expect_kinematics_failure_holds_and_recovers("fail_above",
+                                               "the robot could not compute its kinematics at q");
 }
 
 // The assembly with a third fixture, the test primitive `glitch` on the tip (index 2), whose

@@ -374,46 +374,30 @@ PluginPtr<T> make(const std::shared_ptr<const boost::dll::shared_library>& libra
 
 }  // namespace
 
+const PluginRegistry::Entry& PluginRegistry::opened_for_create(PluginKind kind,
+                                                               std::string_view name) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return opened(kind, name);
+}
+
+// The factories run outside the lock.
 PluginPtr<Robot> PluginRegistry::create_robot(std::string_view name, const Json& params,
                                               const ParamContext& context) const {
-  std::shared_ptr<const boost::dll::shared_library> library;
-  const PluginDescriptor* descriptor = nullptr;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    const Entry& e = opened(PluginKind::robot, name);
-    library = e.library;
-    descriptor = e.descriptor;
-  }
-  // The factory runs outside the lock: the entry is never changed once opened.
-  return make<Robot>(library, descriptor->create_robot, params, context, std::string(name));
+  const Entry& e = opened_for_create(PluginKind::robot, name);
+  return make<Robot>(e.library, e.descriptor->create_robot, params, context, std::string(name));
 }
 
 PluginPtr<Primitive> PluginRegistry::create_primitive(std::string_view name, const Json& params,
                                                       const ParamContext& context) const {
-  std::shared_ptr<const boost::dll::shared_library> library;
-  const PluginDescriptor* descriptor = nullptr;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    const Entry& e = opened(PluginKind::primitive, name);
-    library = e.library;
-    descriptor = e.descriptor;
-  }
-  // The factory runs outside the lock: the entry is never changed once opened.
-  return make<Primitive>(library, descriptor->create_primitive, params, context, std::string(name));
+  const Entry& e = opened_for_create(PluginKind::primitive, name);
+  return make<Primitive>(e.library, e.descriptor->create_primitive, params, context,
+                         std::string(name));
 }
 
 PluginPtr<Solver> PluginRegistry::create_solver(std::string_view name, const Json& params,
                                                 const ParamContext& context) const {
-  std::shared_ptr<const boost::dll::shared_library> library;
-  const PluginDescriptor* descriptor = nullptr;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    const Entry& e = opened(PluginKind::solver, name);
-    library = e.library;
-    descriptor = e.descriptor;
-  }
-  // The factory runs outside the lock: the entry is never changed once opened.
-  return make<Solver>(library, descriptor->create_solver, params, context, std::string(name));
+  const Entry& e = opened_for_create(PluginKind::solver, name);
+  return make<Solver>(e.library, e.descriptor->create_solver, params, context, std::string(name));
 }
 
 }  // namespace vfkit

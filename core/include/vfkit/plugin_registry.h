@@ -110,8 +110,10 @@ class PluginRegistry {
   struct Entry;
   void index_folder(const std::filesystem::path& dir, std::set<std::filesystem::path>& seen);
   const Entry& opened(PluginKind kind, std::string_view name) const;  // lock held
-  void open(Entry& entry) const;                                      // lock held
-  void list_all() const;                                              // lock held
+  // opened() under the lock; an opened entry never changes, so it is read after the lock.
+  const Entry& opened_for_create(PluginKind kind, std::string_view name) const;
+  void open(Entry& entry) const;  // lock held
+  void list_all() const;          // lock held
 
   std::vector<std::filesystem::path> search_path_;
   std::vector<std::string> index_problems_;
