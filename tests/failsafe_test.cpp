@@ -418,9 +418,10 @@ TEST(FailSafe, TheQpOutOfIterationsIsASolverFailureAndTheNextCycleWithBudgetReco
 }
 
 TEST(FailSafe, NonlinearFormInfeasibleStartIsInfeasibleNamesTheFixtureAndRecoversInside) {
-  // sqp is deterministic (no randomness, no time budget on this problem): the same problem
-  // gets the same answer, so the status, reason and culprit are exact, cycle after cycle.
-  Json doc = assembly("sqp", Json::object(), "nonlinear", Vector3(0.05, 0, 0));
+  // sqp is deterministic (no randomness) once its time cap is out of reach: the default 1 ms of
+  // CPU is exceeded under a sanitizer on a loaded machine (CI saw max_iterations there). Then
+  // the same problem gets the same answer: status, reason and culprit are exact, every cycle.
+  Json doc = assembly("sqp", {{"max_time", 10.0}}, "nonlinear", Vector3(0.05, 0, 0));
   doc["bounds"]["max_joint_step"] = {1e-4};
   Built built(doc);
   Controller& c = *built.controller;

@@ -65,7 +65,11 @@ int run(const Case& k, PluginRegistry& registry) {
          {"frame", "tip"},
          {"weight", k.weight},
          {"params", {{"rotation", false}}}}}},
-      {"solver", {{"plugin", k.solver}}},
+      // sqp's default 1 ms CPU cap is a deadline, not numerics: under a sanitizer on a loaded
+      // machine it would turn slow cycles into failures this test counts.
+      {"solver",
+       {{"plugin", k.solver},
+        {"params", k.solver == "sqp" ? Json{{"max_time", 1.0}} : Json::object()}}},
       {"period", 0.001},
       {"input", {{"force_gain", 1.0}, {"max_translation", 0.01}}},
       {"bounds", {{"max_joint_step", {0.01}}}},

@@ -52,6 +52,12 @@ Json as_json(const Vector3& v) { return Json::array({v.x(), v.y(), v.z()}); }
 
 // An assembly: the user's input on the tip (follow_input, translation and rotation), plus
 // the fixture under test.
+Json answer_params(const std::string& solver) {
+  if (solver == "ipopt") return {{"max_time", 60.0}};
+  if (solver == "sqp") return {{"max_time", 1.0}};
+  return Json::object();
+}
+
 Assembly assembly_with(const Json& fixture, const char* solver = "qp") {
   Json doc = {
       {"robot", {{"plugin", "planar_nlink"}, {"params", {{"links", kLinks}}}, {"q0", kQ0}}},
@@ -67,11 +73,9 @@ Assembly assembly_with(const Json& fixture, const char* solver = "qp") {
          {"target", as_json(tip_at(q0()) - 0.02 * Vector3(std::cos(1.4), std::sin(1.4), 0))}}}},
       {"fixtures",
        {{{"name", "handle"}, {"primitive", "follow_input"}, {"frame", "tip"}}, fixture}},
-      // Ipopt's wall-time cap generous: these tests are about the answers, and under a
-      // sanitizer on a loaded machine one solve has taken over its default.
-      {"solver",
-       {{"plugin", solver},
-        {"params", std::string(solver) == "ipopt" ? Json{{"max_time", 60.0}} : Json::object()}}},
+      // Time caps generous (Ipopt's wall cap, sqp's 1 ms CPU cap): these tests are about the
+      // answers, and under a sanitizer on a loaded machine one solve has taken over each default.
+      {"solver", {{"plugin", solver}, {"params", answer_params(solver)}}},
       {"input", {{"frame", ""}, {"force_gain", 0.01}, {"torque_gain", 0.1}}},
       {"period", 1e-3}};
   return parse_assembly(doc, "", "integration");
