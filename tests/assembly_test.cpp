@@ -109,7 +109,13 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"/fixtures/0/frame", "tpi",
                 "port.json: fixtures[0].frame: unknown frame 'tpi' (frames: tip, shaft)"},
         BadCase{"/fixtures/0/weight", -1,
-                "port.json: fixtures[0].weight: expected a non-negative number, got -1"},
+                "port.json: fixtures[0].weight: expected a number in [0, 1000000000], got -1"},
+        BadCase{"/fixtures/0/weight", 1e10,
+                "port.json: fixtures[0].weight: expected a number in [0, 1000000000], got "
+                "10000000000.0"},
+        BadCase{"/fixtures/0/constraint/slack_weight", 1e308,
+                "port.json: fixtures[0].constraint.slack_weight: expected a number in [0, "
+                "1000000], got 1e+308"},
         BadCase{"/fixtures/0/wieght", 1,
                 "port.json: fixtures[0].wieght: unknown key (known: name, primitive, frame, "
                 "weight, params, constraint)"},

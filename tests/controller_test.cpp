@@ -292,6 +292,45 @@ TEST(Controller, AProblemTooLargeToHoldIsAnInputErrorNotAnAllocationFailure) {
             "fewer fixtures, fewer hyperplanes or the nonlinear form");
 }
 
+// An Assembly edited in C++ after parsing (as vfkit bench does) gets the parser's checks again
+// when the controller is built: before, an unknown frame silently meant frame 0.
+TEST(Controller, AnAssemblyEditedInCppIsCheckedAgainWhenTheControllerIsBuilt) {
+  PluginRegistry registry;
+  const Assembly parsed = parse_assembly(point_assembly(kHardLinear), ".", "test.json");
+  auto error_after = [&](auto edit) {
+    Assembly a = parsed;
+    edit(a);
+    try {
+      Controller controller(a, registry);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(error_after([](Assembly&) {}), "no error");
+  EXPECT_EQ(error_after([](Assembly& a) { a.fixtures[0].frame = "tool"; }),
+            "test.json: fixtures[0].frame: unknown frame 'tool' (frames: tip)");
+  EXPECT_EQ(error_after([](Assembly& a) { a.input.frame = "hand"; }),
+            "test.json: input.frame: unknown frame 'hand' (frames: tip)");
+  EXPECT_EQ(error_after([](Assembly& a) { a.fixtures[1].weight = std::nan(""); }),
+            "test.json: fixtures[1].weight: expected a number in [0, 1000000000], got nan");
+  EXPECT_EQ(error_after([](Assembly& a) { a.fixtures[0].constraint.hyperplanes = 1000; }),
+            "test.json: fixtures[0].constraint.hyperplanes: expected an integer in [3, 256], got "
+            "1000");
+  EXPECT_EQ(error_after([](Assembly& a) { a.fixtures[0].constraint.form = "Linear"; }),
+            "test.json: fixtures[0].constraint.form: expected one of linear, nonlinear, got "
+            "'Linear'");
+  // A band with no stiffness, and a limit inside the preferred region.
+  EXPECT_EQ(error_after([](Assembly& a) { a.fixtures[0].constraint.limit = 0.002; }),
+            "test.json: fixtures[0].constraint.slack_weight: a soft constraint (limit > "
+            "preferred) needs a positive slack_weight");
+  EXPECT_EQ(error_after([](Assembly& a) { a.fixtures[0].constraint.limit = -1.0; }),
+            "test.json: fixtures[0].constraint.limit: expected a number >= preferred (0.001), "
+            "got -1");
+  EXPECT_EQ(error_after([](Assembly& a) { a.fixtures[1].name = "point"; }),
+            "test.json: fixtures[1].name: duplicate fixture name 'point'");
+}
+
 TEST(Controller, BuildErrorsNameTheFileAndTheJsonPath) {
   Json doc = point_assembly(kHardLinear);
   doc["fixtures"][0]["params"].erase("point");

@@ -2,9 +2,12 @@
 
 #include <cmath>
 #include <fstream>
+#include <iomanip>
 #include <limits>
 #include <set>
 #include <sstream>
+
+#include "assembly_check.h"
 
 namespace vfkit {
 
@@ -77,7 +80,8 @@ void ConstraintSpec::describe(ParamSchema<ConstraintSpec>& s) {
         {.unit = "1/(region unit)",
          .description = "w_s: stiffness of the safety region, cost w_s^2 s^2 (paper: 1e-3 soft, "
                         "1e+3 hard); required when limit > preferred",
-         .min = 0.0});
+         .min = 0.0,
+         .max = kMaxSlackWeight});
 }
 
 void FixtureSpec::describe(ParamSchema<FixtureSpec>& s) {
@@ -88,7 +92,8 @@ void FixtureSpec::describe(ParamSchema<FixtureSpec>& s) {
   s.add("weight", &FixtureSpec::weight,
         {.unit = "1",
          .description = "w_i: weight of the objective rows (0: constraint only)",
-         .min = 0.0});
+         .min = 0.0,
+         .max = kMaxFixtureWeight});
   s.add("params", &FixtureSpec::params, {.description = "the primitive's parameters"});
   s.object("constraint", &FixtureSpec::constraint,
            {.description = "how the constraint is enforced (absent: objective only)"});
@@ -234,7 +239,21 @@ std::string indexed(const char* array, std::size_t i) {
   return std::string(array) + "[" + std::to_string(i) + "]";
 }
 
-void check_assembly(Assembly& a, const Json& document) {
+// What a file leaves out and the parser fills in: fixture names, a hard limit (= preferred).
+void complete_assembly(Assembly& a, const Json& document) {
+  for (std::size_t i = 0; i < a.fixtures.size(); ++i) {
+    FixtureSpec& x = a.fixtures[i];
+    if (x.name.empty()) x.name = "fixture" + std::to_string(i);
+    if (x.constraint.form.empty()) continue;
+    if (!document["fixtures"][i]["constraint"].contains("limit")) {
+      x.constraint.limit = x.constraint.preferred;
+    }
+  }
+}
+
+}  // namespace
+
+void check_assembly(const Assembly& a) {
   std::set<std::string> frame_names;
   for (std::size_t i = 0; i < a.frames.size(); ++i) {
     const FrameSpec& f = a.frames[i];
@@ -250,11 +269,18 @@ void check_assembly(Assembly& a, const Json& document) {
     for (const FrameSpec& f : a.frames) list += (list.empty() ? "" : ", ") + f.name;
     return list;
   };
+  // In the words of the schema's own range messages.
+  auto number = [](const char* expected, double got, double max = 0.0) {
+    std::ostringstream msg;
+    msg << "expected " << expected;
+    if (max > 0.0) msg << std::setprecision(12) << max << "]" << std::setprecision(6);
+    msg << ", got " << got;
+    return msg.str();
+  };
   std::set<std::string> fixture_names;
   for (std::size_t i = 0; i < a.fixtures.size(); ++i) {
-    FixtureSpec& x = a.fixtures[i];
+    const FixtureSpec& x = a.fixtures[i];
     const std::string path = indexed("fixtures", i);
-    if (x.name.empty()) x.name = "fixture" + std::to_string(i);
     if (!fixture_names.insert(x.name).second) {
       throw InputError(path + ".name", "duplicate fixture name '" + x.name + "'");
     }
@@ -262,14 +288,31 @@ void check_assembly(Assembly& a, const Json& document) {
       throw InputError(path + ".frame",
                        "unknown frame '" + x.frame + "' (frames: " + frame_list() + ")");
     }
-    ConstraintSpec& c = x.constraint;
+    // The parser's ranges, again for an Assembly that skipped it (NaN fails every test).
+    if (!(x.weight >= 0.0 && x.weight <= kMaxFixtureWeight)) {
+      throw InputError(path + ".weight", number("a number in [0, ", x.weight, kMaxFixtureWeight));
+    }
+    const ConstraintSpec& c = x.constraint;
     if (c.form.empty()) continue;
-    const Json& raw = document["fixtures"][i]["constraint"];
-    if (!raw.contains("limit")) c.limit = c.preferred;
-    if (c.limit < c.preferred) {
+    if (c.form != "linear" && c.form != "nonlinear") {
+      throw InputError(path + ".constraint.form",
+                       "expected one of linear, nonlinear, got '" + c.form + "'");
+    }
+    if (c.form == "linear" && !(c.hyperplanes >= 3 && c.hyperplanes <= 256)) {
+      throw InputError(path + ".constraint.hyperplanes",
+                       number("an integer in [3, 256]", c.hyperplanes));
+    }
+    if (!std::isfinite(c.preferred)) {
+      throw InputError(path + ".constraint.preferred", number("a finite number", c.preferred));
+    }
+    if (!(c.limit >= c.preferred) || !std::isfinite(c.limit)) {
       std::ostringstream msg;
       msg << "expected a number >= preferred (" << c.preferred << "), got " << c.limit;
       throw InputError(path + ".constraint.limit", msg.str());
+    }
+    if (!(c.slack_weight >= 0.0 && c.slack_weight <= kMaxSlackWeight)) {
+      throw InputError(path + ".constraint.slack_weight",
+                       number("a number in [0, ", c.slack_weight, kMaxSlackWeight));
     }
     if (c.soft() && !(c.slack_weight > 0.0)) {
       throw InputError(path + ".constraint.slack_weight",
@@ -284,8 +327,6 @@ void check_assembly(Assembly& a, const Json& document) {
     throw InputError("scenario", std::string("expected an object, got ") + a.scenario.type_name());
   }
 }
-
-}  // namespace
 
 Json read_json_file(const fs::path& file) {
   const std::string name = file.string();
@@ -354,7 +395,8 @@ Assembly parse_assembly(const Json& document, const fs::path& base_dir, const st
                                document.type_name());
     }
     schema.parse(document, assembly, ParamContext{base_dir});
-    check_assembly(assembly, document);
+    complete_assembly(assembly, document);
+    check_assembly(assembly);
   } catch (const InputError& e) {
     throw e.in_file(label);
   }

@@ -5,6 +5,7 @@
 #include <limits>
 #include <sstream>
 
+#include "assembly_check.h"
 #include "task_frames.h"
 #include "vfkit/polytope.h"
 
@@ -103,6 +104,9 @@ struct Controller::Impl final : NonlinearConstraints {
 // Construction
 
 void Controller::Impl::build(const PluginRegistry& registry) {
+  // A parsed assembly passes again; one built in C++ would otherwise put a fixture with an
+  // unknown frame on frame 0, or a NaN weight into every cycle.
+  check_assembly(assembly);
   const ParamContext context{assembly.base_dir};
   try {
     robot = registry.create_robot(assembly.robot.plugin, assembly.robot.params, context);
