@@ -195,6 +195,32 @@ TEST(Controller, StartingBeyondAForbiddenBoundaryThatCannotBeLeftIsInfeasibleAnd
   EXPECT_TRUE(dq.isZero(0.0));
 }
 
+TEST(Controller, TheInfeasibleCulpritIsOutsideItsPolytopeNotOnlyOutsideItsBall) {
+  // Fixture 0: a cube (N = 6) of 1 mm around a point 1.2 mm away along the xy diagonal: outside
+  // the ball, inside the cube (0.85 mm on each axis), so dq = 0 satisfies it as posed.
+  // Fixture 2: 50 mm away, which steps of 1e-4 rad cannot undo. Judged by the ball radius,
+  // the culprit was fixture 0.
+  Json doc = point_assembly({{"form", "linear"}, {"hyperplanes", 6}, {"preferred", 0.001}},
+                            Vector3(0.00085, 0.00085, 0));
+  Json far = doc["fixtures"][0];
+  const Vector3 far_point = planar_tip(kQ0) + Vector3(0.05, 0, 0);
+  far["name"] = "far";
+  far["params"]["point"] = {far_point.x(), far_point.y(), far_point.z()};
+  doc["fixtures"].push_back(far);
+  doc["bounds"]["max_joint_step"] = {1e-4};
+  Built built(doc);
+  VectorX dq(3);
+  const VectorX q = built.controller->initial_configuration();
+  const CycleResult r = built.controller->step(q, Vector6::Zero(), dq);
+  ASSERT_EQ(r.status, CycleStatus::infeasible) << r.reason;
+  EXPECT_EQ(r.culprit, 2);
+  // Alone, fixture 0 is satisfied by holding still: an ok cycle, the start outside the ball.
+  doc["fixtures"].erase(2);
+  Built alone(doc);
+  EXPECT_EQ(alone.controller->step(q, Vector6::Zero(), dq).status, CycleStatus::ok);
+  EXPECT_GT(alone.controller->fixture_reports()[0].nominal_error, 0.0011);
+}
+
 TEST(Controller, StartingInTheSafetyRegionPullsBackInsteadOfFailing) {
   // 1.5 mm away: outside the preferred 1 mm, inside the 2 mm limit.
   Json doc = point_assembly({{"form", "linear"},

@@ -206,13 +206,13 @@ TEST(FailSafe, APrimitiveThatCannotComputeItsGeometryIsNamedAndTheNextGoodCycleR
 TEST(FailSafe, AnAssembledProblemThatOverflowsHoldsAndRecovers) {
   // At q = 0 the glitch's objective row is 1e200: w r'r = 1e400 overflows, so H has an
   // infinite (and, times the zero entries of J, a NaN) value. The controller checks the
-  // assembled H, g, A and ubA, not which fixture produced them: no culprit.
+  // assembled H, g, A and ubA, then looks for the fixture whose share overflowed: the glitch.
   Built built(with_glitch({{"huge_above", 0.8}}));
   Controller& c = *built.controller;
   const VectorX q = c.initial_configuration();
   expect_recovers(c, q);
   expect_hold(c, VectorX::Zero(3), pull(2.0), CycleStatus::primitive_error,
-              "the assembled problem has a non-finite value", -1);
+              "the assembled problem has a non-finite value", 2);
   EXPECT_FALSE(c.problem().H.allFinite());
   expect_recovers(c, q);
   EXPECT_TRUE(c.problem().H.allFinite());

@@ -97,6 +97,8 @@ struct Controller::Impl final : NonlinearConstraints {
   CycleResult cycle(const Eigen::Ref<const VectorX>& q, const Vector6& wrench) noexcept;
   void assemble(const Eigen::Ref<const VectorX>& q) noexcept;
   double check_solution(int& culprit) const noexcept;
+  int non_finite_culprit() noexcept;
+  bool starts_beyond_its_boundary(const Fixture& f) const noexcept;
   void report() noexcept;
 };
 
@@ -407,6 +409,45 @@ bool Controller::Impl::evaluate(const Eigen::Ref<const VectorX>& xv, Eigen::Ref<
   return c.allFinite() && dc_dx.allFinite();
 }
 
+// The first fixture whose own share of the assembled problem is not finite, -1 if none is
+// (then only their sum overflowed). Runs only after the assembled problem failed its check:
+// the cycle that holds still can still say which fixture to look at. Coefficient-wise
+// (lazy) products: no temporaries, no allocation.
+int Controller::Impl::non_finite_culprit() noexcept {
+  for (std::size_t i = 0; i < fixtures.size(); ++i) {
+    const Fixture& f = fixtures[i];
+    const Jacobian& J = states[static_cast<std::size_t>(f.frame)].J_base;
+    bool finite = true;
+    if (f.objective.rows.rows() > 0 && f.weight > 0.0) {
+      Eigen::Matrix<double, 6, 6> metric;
+      metric.noalias() =
+          (2.0 * f.weight) * f.objective.rows.transpose().lazyProduct(f.objective.rows);
+      task_joint.noalias() = metric.lazyProduct(J);
+      finite = f.objective.target.allFinite() && metric.allFinite() && task_joint.allFinite() &&
+               J.transpose().lazyProduct(task_joint).allFinite() &&
+               ((2.0 * f.weight) * f.objective.rows.transpose().lazyProduct(f.objective.target))
+                   .allFinite();
+    }
+    if (finite && f.constrained && f.linear) {
+      finite = problem.A.block(f.first_row, 0, f.rows, dof).allFinite() &&
+               problem.ubA.segment(f.first_row, f.rows).allFinite();
+    }
+    if (!finite) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+// True if dq = 0 violates the fixture's forbidden boundary as posed: in the linear form its
+// polytope (a start between the ball and a corner is inside and no culprit), in the nonlinear
+// form the exact ball or half-space.
+bool Controller::Impl::starts_beyond_its_boundary(const Fixture& f) const noexcept {
+  if (!f.constrained) return false;
+  if (!f.linear) return f.primitive->nominal_error() > f.constraint.limit;
+  // Row k at dq = 0: n_k . e <= level_preferred + s_k (soft, s_k <= the band) or level_limit.
+  const double band = f.soft ? f.level_limit - f.level_preferred : 0.0;
+  return -problem.ubA.segment(f.first_row, f.rows).minCoeff() > band;
+}
+
 // Worst violation of a hard requirement by x, in m or rad: bounds on dq, the forbidden
 // boundary of every constrained fixture (on the linearised state, exactly as posed), slack
 // bounds. Names the fixture at fault.
@@ -549,6 +590,7 @@ CycleResult Controller::Impl::cycle(const Eigen::Ref<const VectorX>& q,
   if (!problem.H.topLeftCorner(dof, dof).allFinite() || !problem.g.head(dof).allFinite() ||
       !problem.A.leftCols(dof).allFinite() || !problem.ubA.allFinite()) {
     result.status = CycleStatus::primitive_error;
+    result.culprit = non_finite_culprit();
     result.reason = "the assembled problem has a non-finite value";
     return result;
   }
@@ -560,8 +602,7 @@ CycleResult Controller::Impl::cycle(const Eigen::Ref<const VectorX>& q,
       result.status = CycleStatus::infeasible;
       result.reason = "no motion satisfies the hard constraints and the joint bounds";
       for (std::size_t i = 0; i < fixtures.size(); ++i) {
-        const Fixture& f = fixtures[i];
-        if (f.constrained && f.primitive->nominal_error() > f.constraint.limit) {
+        if (starts_beyond_its_boundary(fixtures[i])) {
           result.culprit = static_cast<int>(i);
           result.reason =
               "a fixture starts beyond its forbidden boundary and cannot return "

@@ -32,10 +32,13 @@ const char* to_string(CycleStatus status) noexcept;
 struct FixtureReport {
   double nominal_error = 0.0;  ///< Table I's nominal error at q (region units)
   double error_after = 0.0;    ///< ||e|| (or e) on the linearised state after dq
-  double constraint = 0.0;     ///< constraint value after dq minus the limit level (<= 0 holds)
-  double slack = 0.0;          ///< largest slack used (region units, squared for nonlinear)
-  double objective = 0.0;      ///< w_i ||rows dx - target||^2 after dq
-  double slack_cost = 0.0;     ///< w_s^2 ||s||^2
+  /// error_after minus the limit: the exact region (ball or half-space), not the posed one.
+  /// <= 0 holds in the nonlinear form; the linear form guarantees its polytope, whose corners
+  /// reach past the ball (x1.08 at N = 16 faces of a polygon), so an ok cycle can show > 0.
+  double constraint = 0.0;
+  double slack = 0.0;       ///< largest slack used (region units, squared for nonlinear)
+  double objective = 0.0;   ///< w_i ||rows dx - target||^2 after dq
+  double slack_cost = 0.0;  ///< w_s^2 ||s||^2
 };
 
 /// Report of one cycle.
