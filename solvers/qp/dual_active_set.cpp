@@ -770,7 +770,9 @@ bool DualActiveSet::hot_start(const Problem& p) noexcept {
 
   // V (in J_'s first q columns), the Gram matrix G = V'V (in R_, lower triangle) and its
   // Cholesky factor in place, with the dependence test of compute_directions(): a normal whose
-  // component outside the span of the previous ones is below kDependence of its length.
+  // component outside the span of the previous ones is below kDependence of its length or of
+  // jscale_ (the rounding level of J'n: without that term a nearly free joint let through
+  // sets the cold path would call dependent).
   auto G = R_.topLeftCorner(q_, q_);
   for (int i = 0; i < q_; ++i) {
     auto vi = J_.col(i).head(neff_);
@@ -780,7 +782,7 @@ bool DualActiveSet::hot_start(const Problem& p) noexcept {
   for (int c = 0; c < q_; ++c) {
     double pivot = G(c, c);
     for (int k = 0; k < c; ++k) pivot -= G(c, k) * G(c, k);
-    if (!(pivot > kDependence * kDependence * G(c, c))) return false;
+    if (!(pivot > kDependence * kDependence * std::max(G(c, c), jscale_ * jscale_))) return false;
     const double lcc = std::sqrt(pivot);
     G(c, c) = lcc;
     for (int r = c + 1; r < q_; ++r) {

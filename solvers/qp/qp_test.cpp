@@ -224,6 +224,41 @@ TEST(DualActiveSet, HotStartRefusesAChangedActiveSet) {
   EXPECT_TRUE(solve_for(4.0, 3.0));
 }
 
+// The hot start applies the cold path's dependence test, scale term included: a working set
+// the cold path would call dependent is refused, not factorised. x_1 is nearly free (H_11 =
+// 2e-12: J = L^-T has entries of 7e5, the rounding scale of d = J'n; dense, no separable
+// shortcut); rows x_0 <= 1 and x_0 + delta (x_1 - a) <= 1 keep the same active set (both:
+// the optimum (1, a)) as delta falls from 1 to 1e-13, where the second normal's component
+// outside the first, delta 7e5, is below 1e3 eps of that scale: rounding, not a direction.
+// Without the scale term the hot start accepted it (and put x_1 2e-3 off); either way x_1
+// is numerically free there, so the answers agree in x_0 and in the objective.
+TEST(DualActiveSet, HotStartRefusesAWorkingSetTheColdPathCallsDependent) {
+  const double a = 0.5, b = 0.5001, t0 = 2.0;
+  Problem p;
+  p.resize(ProblemShape{.n_dq = 2, .n_slack = 0, .m_linear = 2, .m_nonlinear = 0});
+  p.H << 2.0, 0.0, 0.0, 2e-12;
+  p.g << -2.0 * t0, -2e-12 * b;
+  qp::DualActiveSet hot({.exploit_structure = false});
+  qp::DualActiveSet cold({.warm_start = false, .exploit_structure = false});
+  hot.configure(2, 2);
+  cold.configure(2, 2);
+  VectorX xh = VectorX::Zero(2), xc = xh;
+  auto solve_with = [&](double delta) {
+    p.A << 1.0, 0.0, 1.0, delta;
+    p.ubA << 1.0, 1.0 + delta * a;
+    const SolveInfo ih = hot.solve(p, xh), ic = cold.solve(p, xc);
+    EXPECT_EQ(ih.status, SolverStatus::optimal);
+    EXPECT_EQ(ic.status, SolverStatus::optimal);
+    EXPECT_NEAR(xh[0], 1.0, 1e-12);
+    EXPECT_NEAR(ih.objective, ic.objective, 1e-12);
+    return hot.last_hot_started();
+  };
+  EXPECT_FALSE(solve_with(1.0));  // nothing to start from
+  EXPECT_NEAR(xh[1], a, 1e-9);
+  EXPECT_TRUE(solve_with(1e-3)) << "same active set, independent normals";
+  EXPECT_FALSE(solve_with(1e-13)) << "the cold path calls this working set dependent";
+}
+
 // Problems recorded from the property test (tests/failsafe_property_test.cpp) on the
 // Steady-Hand, whose roll joint moves no task: its column of H holds only the regularisation
 // (2e-8), so J = L^-T has entries near 1/sqrt(2e-8) and the rounding in d = J'n reaches 1e-12.
