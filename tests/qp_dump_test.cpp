@@ -147,5 +147,22 @@ TEST(Problem, ObjectiveAndViolationMatchTheirDefinitions) {
   EXPECT_NEAR(p.linear_violation(x), 0.05, 1e-15);
 }
 
+// A side at +-kInfinity is no side, however far a'x goes: found by fuzz_qp_dump, where a row
+// of 6e117 put a'x at -6e112, "below" the -1e20 sentinel of a one-sided row.
+TEST(Problem, ViolationIgnoresInfiniteSidesWhateverTheValue) {
+  Problem p;
+  p.resize(ProblemShape{.n_dq = 1, .n_slack = 0, .m_linear = 1, .m_nonlinear = 0});
+  p.A(0, 0) = 6e117;
+  p.ubA[0] = 1e-3;  // lbA stays -kInfinity, lb and ub too
+  VectorX x(1);
+  x << -1e-5;
+  EXPECT_EQ(p.linear_violation(x), 0.0);
+  x << 1e-10;  // a'x = 6e107 > 1e-3: a real violation still counts
+  EXPECT_NEAR(p.linear_violation(x), 6e107, 1e93);
+  p.ub[0] = 1e-11;
+  x << -1e300;
+  EXPECT_EQ(p.linear_violation(x), 0.0);
+}
+
 }  // namespace
 }  // namespace vfkit

@@ -29,13 +29,15 @@ double Problem::objective(const Eigen::Ref<const VectorX>& x) const noexcept {
 }
 
 double Problem::linear_violation(const Eigen::Ref<const VectorX>& x) const noexcept {
+  // A side at +-kInfinity is no side: with |a'x| past 1e20 (a fuzzed row of 6e117) comparing
+  // with the sentinel reported a violation of 6e112 for a satisfied one-sided row.
+  auto excess = [](double lo, double v, double hi) {
+    return std::max(lo > -kInfinity ? lo - v : 0.0, hi < kInfinity ? v - hi : 0.0);
+  };
   double worst = 0.0;
-  for (Eigen::Index i = 0; i < x.size(); ++i) {
-    worst = std::max({worst, lb[i] - x[i], x[i] - ub[i]});
-  }
+  for (Eigen::Index i = 0; i < x.size(); ++i) worst = std::max(worst, excess(lb[i], x[i], ub[i]));
   for (Eigen::Index r = 0; r < A.rows(); ++r) {
-    const double ax = A.row(r).dot(x);
-    worst = std::max({worst, lbA[r] - ax, ax - ubA[r]});
+    worst = std::max(worst, excess(lbA[r], A.row(r).dot(x), ubA[r]));
   }
   return worst;
 }

@@ -267,6 +267,7 @@ void DualActiveSet::clear_working_set() noexcept {
 
 void DualActiveSet::cold_start(const Problem& p) noexcept {
   clear_working_set();
+  x_peak_ = 0.0;
   if (nd_ > 0) {
     auto Jd = J_.topLeftCorner(nd_, nd_);
     const auto L = L_.topLeftCorner(nd_, nd_).triangularView<Eigen::Lower>();
@@ -531,14 +532,19 @@ double DualActiveSet::x_norm() const noexcept {
 
 // Adds `id` as an equality of the current working set whatever the sign of its multiplier:
 // the new point minimises the objective on the enlarged set of equalities.
+// A dependent equality is consistent if its residual is rounding: relative to the largest x
+// of the solve so far, not only the current one. Steps that cancel (the unconstrained
+// minimiser of size 0.05 projected onto a plane through 0) leave an x of 1e-17 whose
+// rounding is of the same size, which the current |x| alone called an inconsistency.
 DualActiveSet::Outcome DualActiveSet::force_add(int id, bool equality) noexcept {
   const double b = rhs(id);
   const double s = value(id) - b;
+  x_peak_ = std::max(x_peak_, x_norm());
   compute_directions(id);
   if (dependent_) {
     if (!equality) return Outcome::ok;  // a warm-start constraint already implied: skip it
-    return std::abs(s) <= opt_.tolerance * (std::abs(b) + x_norm()) ? Outcome::ok
-                                                                    : Outcome::infeasible;
+    return std::abs(s) <= opt_.tolerance * (std::abs(b) + x_peak_) ? Outcome::ok
+                                                                   : Outcome::infeasible;
   }
   const double t = -s / ztn_;
   step_primal(t);

@@ -259,6 +259,35 @@ TEST(DualActiveSet, HotStartRefusesAWorkingSetTheColdPathCallsDependent) {
   EXPECT_FALSE(solve_with(1e-13)) << "the cold path calls this working set dependent";
 }
 
+// Found by fuzz_qp_solver (regressions/qp_solver/infeasible_duplicate_equality_through_zero):
+// min 0.5 y'Hy + g'y with H = [8.05 8; 8 8.05], g = (-8, -8), y_0 = -4 (a bound equality) and
+// the equality -2 y_0 - 2 y_1 = 0 twice, so y = (-4, 4). The first equality projects the
+// unconstrained minimiser (0.0498, 0.0498) onto y_0 + y_1 = 0: y is 0 up to rounding, and the
+// duplicate's residual, rounding of the same size, was judged against that |y| alone:
+// "infeasible". Posed at x = 0.1 y, as the fuzz target poses it, in every qp setting.
+TEST(DualActiveSet, ADuplicateEqualityThroughTheOriginIsConsistent) {
+  const double s = 0.1;
+  Problem p;
+  p.resize(ProblemShape{.n_dq = 2, .n_slack = 0, .m_linear = 4, .m_nonlinear = 0});
+  p.H << 8.05, 8.0, 8.0, 8.05;
+  p.H /= s * s;
+  p.g << -8.0 / s, -8.0 / s;
+  p.A.setConstant(-2.0);
+  p.lbA << -4.0 * s, -4.0 * s, 0.0, 0.0;
+  p.ubA << kInfinity, kInfinity, 0.0, 0.0;
+  p.lb[0] = p.ub[0] = -4.0 * s;
+  for (const qp::DualActiveSetOptions options :
+       {qp::DualActiveSetOptions{}, qp::DualActiveSetOptions{.exploit_structure = false},
+        qp::DualActiveSetOptions{.explicit_inverse_max = 0}}) {
+    qp::DualActiveSet solver(options);
+    solver.configure(2, 4);
+    VectorX x = VectorX::Zero(2);
+    ASSERT_EQ(solver.solve(p, x).status, SolverStatus::optimal);
+    EXPECT_NEAR(x[0], -0.4, 1e-12);
+    EXPECT_NEAR(x[1], 0.4, 1e-12);
+  }
+}
+
 // Problems recorded from the property test (tests/failsafe_property_test.cpp) on the
 // Steady-Hand, whose roll joint moves no task: its column of H holds only the regularisation
 // (2e-8), so J = L^-T has entries near 1/sqrt(2e-8) and the rounding in d = J'n reaches 1e-12.

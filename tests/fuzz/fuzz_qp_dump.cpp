@@ -104,18 +104,23 @@ void solve(const vfkit::Problem& p) {
   if (info.status != vfkit::SolverStatus::optimal) return;
   VFKIT_FUZZ_CHECK(x.allFinite(), "optimal but x is not finite");
   // The qp's tolerance is relative to |b| + |x| per unit-normalised row; this is looser.
+  // A side at +-kInfinity is no side (a fuzzed row of 6e117 put a'x past -1e20).
+  auto excess = [](double lo, double v, double hi) {
+    return std::max(lo > -vfkit::kInfinity ? lo - v : 0.0, hi < vfkit::kInfinity ? v - hi : 0.0);
+  };
+  auto finite = [](double bound) {
+    return std::abs(bound) < vfkit::kInfinity ? std::abs(bound) : 0.0;
+  };
   double worst = 0.0;
   for (int i = 0; i < p.shape.n(); ++i) {
     const double tol = 1e-7 * (1.0 + std::abs(x[i]));
-    worst = std::max({worst, (p.lb[i] - x[i]) / tol, (x[i] - p.ub[i]) / tol});
+    worst = std::max(worst, excess(p.lb[i], x[i], p.ub[i]) / tol);
   }
   for (int r = 0; r < p.shape.m_linear; ++r) {
     const double norm = p.A.row(r).norm();
     if (norm == 0.0) continue;  // 0 within [lbA, ubA] or not: checked below
-    const double ax = p.A.row(r).dot(x);
-    const double tol = 1e-7 * (norm * (1.0 + x.norm()) + std::min(std::abs(p.lbA[r]), 1e300) +
-                               std::min(std::abs(p.ubA[r]), 1e300));
-    worst = std::max({worst, (p.lbA[r] - ax) / tol, (ax - p.ubA[r]) / tol});
+    const double tol = 1e-7 * (norm * (1.0 + x.norm()) + finite(p.lbA[r]) + finite(p.ubA[r]));
+    worst = std::max(worst, excess(p.lbA[r], p.A.row(r).dot(x), p.ubA[r]) / tol);
   }
   VFKIT_FUZZ_CHECK(worst <= 1.0, "optimal but x violates the problem by %g tolerances", worst);
 }
