@@ -11,6 +11,8 @@
 #   tools/fuzz.sh 600        # longer
 #   VFKIT_FUZZ_TARGETS="qp_solver" tools/fuzz.sh 30
 #   VFKIT_FUZZ_TARGETS=nonlinear tools/fuzz.sh 120
+#   VFKIT_FUZZ_SEED=1 tools/fuzz.sh 30   # libFuzzer's -seed: the same inputs in the same order
+#                                        # from a clean clone (CI), a prefix on a slower machine
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 seconds=${1:-60}
@@ -33,12 +35,14 @@ for t in "${targets[@]}"; do
   mkdir -p "$work" "$regressions"
   dict=()
   [[ -f "tests/fuzz/$t.dict" ]] && dict=("-dict=tests/fuzz/$t.dict")
+  seed=()
+  [[ -n "${VFKIT_FUZZ_SEED:-}" ]] && seed=("-seed=$VFKIT_FUZZ_SEED")
   before=$(find "$regressions" -type f ! -name README.md | wc -l)
   log="$build/fuzz_$t.log"
   echo "fuzz: $t for ${seconds} s (log: $log)"
   set +e
   nice -n 10 "$build/bin/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
-    -print_final_stats=1 -artifact_prefix="$regressions/" "${dict[@]}" \
+    -print_final_stats=1 -artifact_prefix="$regressions/" "${dict[@]}" "${seed[@]}" \
     "$work" "tests/fuzz/corpus/$t" >"$log" 2>&1
   rc=$?
   set -e
