@@ -744,8 +744,11 @@ bool DualActiveSet::hot_start(const Problem& p) noexcept {
   for (int w = 0; w < nd_; ++w) wvar_[w] = dense_idx_[w];
   // The working set: equalities first (as the cold path adds them), then W, deduplicated and
   // filtered like the warm path; the separable variables they involve join the working space.
+  // More constraints than the working space can hold make a dependent set: refuse the hot
+  // start rather than leave one out (an equality left out was simply not enforced).
   auto admit = [&](int id, bool equality) {
-    if (is_active_[id] || q_ >= n_) return;
+    if (is_active_[id]) return true;
+    if (q_ >= n_) return false;
     if (id < m2) {
       for (int j = row_sep_first_[id >> 1]; j >= 0; j = sep_next_[j]) {
         if (wmap_[j] < 0) {
@@ -764,13 +767,14 @@ bool DualActiveSet::hot_start(const Problem& p) noexcept {
     act_eq_[q_] = equality ? 1 : 0;
     is_active_[id] = 1;
     ++q_;
+    return true;
   };
   for (int k = 0; k < m_; ++k)
-    if (row_kind_[k] == kEquality) admit(2 * k, true);
+    if (row_kind_[k] == kEquality && !admit(2 * k, true)) return false;
   for (int j = 0; j < n_; ++j)
-    if (bound_kind_[j] == kEquality) admit(m2 + 2 * j, true);
+    if (bound_kind_[j] == kEquality && !admit(m2 + 2 * j, true)) return false;
   for (int w = 0; w < warm_count_; ++w) {
-    if (warm_admissible(warm_ids_[w])) admit(warm_ids_[w], false);
+    if (warm_admissible(warm_ids_[w]) && !admit(warm_ids_[w], false)) return false;
   }
   if (q_ > neff_) return false;  // more constraints than coordinates: dependent
 
@@ -778,7 +782,10 @@ bool DualActiveSet::hot_start(const Problem& p) noexcept {
   // Cholesky factor in place, with the dependence test of compute_directions(): a normal whose
   // component outside the span of the previous ones is below kDependence of its length or of
   // jscale_ (the rounding level of J'n: without that term a nearly free joint let through
-  // sets the cold path would call dependent).
+  // sets the cold path would call dependent). A pivot of G is that component squared, found
+  // by cancellation: its rounding is eps G_cc, so a duplicated row leaves a pivot of 1e-16
+  // G_cc, far above kDependence^2 G_cc. The test is therefore on the pivot relative to its
+  // rounding (components below ~5e-7 of the length go to the cold path, which is exact).
   auto G = R_.topLeftCorner(q_, q_);
   for (int i = 0; i < q_; ++i) {
     auto vi = J_.col(i).head(neff_);
@@ -788,7 +795,8 @@ bool DualActiveSet::hot_start(const Problem& p) noexcept {
   for (int c = 0; c < q_; ++c) {
     double pivot = G(c, c);
     for (int k = 0; k < c; ++k) pivot -= G(c, k) * G(c, k);
-    if (!(pivot > kDependence * kDependence * std::max(G(c, c), jscale_ * jscale_))) return false;
+    if (!(pivot > std::max(kDependence * G(c, c), kDependence * kDependence * jscale_ * jscale_)))
+      return false;
     const double lcc = std::sqrt(pivot);
     G(c, c) = lcc;
     for (int r = c + 1; r < q_; ++r) {
@@ -956,6 +964,16 @@ SolveInfo DualActiveSet::solve(const Problem& p, Eigen::Ref<VectorX> x) noexcept
     }
   }
   if (outcome == Outcome::ok) outcome = iterate();
+  if (outcome == Outcome::infeasible && warm_used_) {
+    // A proof of infeasibility from a warm start is checked from a cold one: at a degenerate
+    // vertex (more active constraints than variables, a feasible set of one point) the warm
+    // working set led to "infeasible" where the cold path finds the point (fuzz_qp_solver,
+    // regressions/qp_solver/warm_infeasible_at_a_one_point_feasible_set). Failure path only.
+    warm_used_ = false;
+    cold_start(p);
+    outcome = add_equalities();
+    if (outcome == Outcome::ok) outcome = iterate();
+  }
 
   scatter_x(x);
   switch (outcome) {

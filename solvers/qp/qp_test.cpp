@@ -288,6 +288,79 @@ TEST(DualActiveSet, ADuplicateEqualityThroughTheOriginIsConsistent) {
   }
 }
 
+// Found by fuzz_qp_solver (regressions/qp_solver/warm_resolve_dropped_a_bound_equality): two
+// row equalities, each written twice, and the bound equality y_2 = 0.84375 on 4 variables. The
+// hot start admitted equalities until the working set had n members and silently left the
+// bound out; the duplicated rows then passed its Gram test (the pivot of a duplicate is
+// rounding, 1e-16 of its length squared, above kDependence^2), and the warm re-solve said
+// optimal with y_2 = 2.69. Now a set that does not fit, or whose pivot is at its rounding
+// level, goes to the cold path. The answer (the oracle's, to 1e-6): y = (2.06605, -1.24567,
+// 0.84375, -0.09375).
+TEST(DualActiveSet, AWarmReSolveKeepsEveryEqualityWhenTheWorkingSetIsDependent) {
+  Problem p;
+  p.resize(ProblemShape{.n_dq = 4, .n_slack = 0, .m_linear = 4, .m_nonlinear = 0});
+  p.H << 11.496044921875001, 8.0458984375, -1.45654296875, -5.634033203125,  //
+      8.0458984375, 8.6208007812500007, -1.97412109375, -5.3701171875,       //
+      -1.45654296875, -1.97412109375, 4.8996093749999998, 3.63037109375,     //
+      -5.634033203125, -5.3701171875, 3.63037109375, 7.7321289062499998;
+  p.g << -1.75, -3.375, -2.25, 5.0;
+  p.lb << -1.125, -kInfinity, 0.84375, -2.15625;
+  p.ub << 3.1875, kInfinity, 0.84375, -0.09375;
+  for (int r = 0; r < 4; ++r) {
+    if (r < 2) {
+      p.A.row(r) << -1.03125, -1.859375, 0.703125, 0.640625;
+      p.lbA[r] = p.ubA[r] = 0.71875;
+    } else {
+      p.A.row(r) << -2.0, -1.515625, -1.328125, 0.109375;
+      p.lbA[r] = p.ubA[r] = -3.375;
+    }
+  }
+  for (const qp::DualActiveSetOptions options :
+       {qp::DualActiveSetOptions{}, qp::DualActiveSetOptions{.exploit_structure = false}}) {
+    qp::DualActiveSet solver(options);
+    solver.configure(4, 4);
+    VectorX x = VectorX::Zero(4);
+    for (int solve = 0; solve < 2; ++solve) {  // cold, then warm from its own answer
+      SCOPED_TRACE(solve);
+      ASSERT_EQ(solver.solve(p, x).status, SolverStatus::optimal);
+      EXPECT_NEAR(x[2], 0.84375, 1e-12);
+      EXPECT_NEAR(x[3], -0.09375, 1e-9);
+      EXPECT_NEAR(x[0], 2.0660532276330708, 1e-6);
+      EXPECT_NEAR(x[1], -1.2456681766704432, 1e-6);
+      EXPECT_LE(p.linear_violation(x), 1e-9);
+    }
+  }
+}
+
+// Found by fuzz_qp_solver (regressions/qp_solver/warm_infeasible_at_a_one_point_feasible_set):
+// y >= 0 and -0.203 y_0 - 0.984 y_1 - 1.703 y_2 >= 0 leave one feasible point, y = 0, where
+// four constraints meet in three variables. Cold: optimal at 0; warm from that answer the
+// dependent working set led to "infeasible". A warm start's infeasibility is now checked cold.
+TEST(DualActiveSet, AWarmStartAtADegenerateVertexDoesNotTurnAnOptimumInfeasible) {
+  const double s = 0.01;  // posed as the fuzz target poses it: x = s y
+  Problem p;
+  p.resize(ProblemShape{.n_dq = 3, .n_slack = 0, .m_linear = 2, .m_nonlinear = 0});
+  p.H << 1.38349609375, 0.395263671875, 0.370849609375,  //
+      0.395263671875, 1.30146484375, 0.337158203125,     //
+      0.370849609375, 0.337158203125, 1.27119140625;
+  p.H /= s * s;
+  p.g << -2.25 / s, -1.625 / s, -5.125 / s;
+  p.A.row(0) << -0.203125, -0.984375, -1.703125;
+  p.A.row(1).setZero();
+  p.lbA << 0.0, 0.0;
+  p.ubA << 4.0 * s, 4.0 * s;
+  p.lb.setZero();
+  p.ub << 4.0 * s, 4.0 * s, 0.03125 * s;
+  qp::DualActiveSet solver;
+  solver.configure(3, 2);
+  VectorX x = VectorX::Zero(3);
+  for (int solve = 0; solve < 3; ++solve) {  // cold, then warm from its own answer
+    SCOPED_TRACE(solve);
+    ASSERT_EQ(solver.solve(p, x).status, SolverStatus::optimal);
+    EXPECT_LE(x.lpNorm<Eigen::Infinity>(), 1e-12);
+  }
+}
+
 // Problems recorded from the property test (tests/failsafe_property_test.cpp) on the
 // Steady-Hand, whose roll joint moves no task: its column of H holds only the regularisation
 // (2e-8), so J = L^-T has entries near 1/sqrt(2e-8) and the rounding in d = J'n reaches 1e-12.
