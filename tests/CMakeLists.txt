@@ -13,7 +13,8 @@ function(vfkit_core_test name)
   target_compile_definitions(${name} PRIVATE
     VFKIT_TEST_PLUGIN_DIR="${PROJECT_BINARY_DIR}/test_plugins"
     VFKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    VFKIT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+    VFKIT_URDF_MODELS_DIR="${PROJECT_SOURCE_DIR}/robots/urdf/models"
+    VFKIT_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
     VFKIT_EXECUTABLE="$<TARGET_FILE:vfkit>")
   if(arg_DEPENDS)
     add_dependencies(${name} ${arg_DEPENDS})

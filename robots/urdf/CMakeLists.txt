@@ -4,11 +4,11 @@ find_package(orocos_kdl REQUIRED)  # test only: the independent oracle
 vfkit_add_plugin(urdf KIND robot SOURCES urdf.cpp LINK urdfdom::urdfdom_model
                  TEST urdf_test.cpp TEST_LINK vfkit_test_support urdfdom::urdfdom_model
                                               ${orocos_kdl_LIBRARIES})
-# The robot descriptions live beside the repository, in shared/robots/urdf.
-set(VFKIT_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared")
+# The robot descriptions the project ships (with their sources and licences: models/SOURCES.md).
+set(VFKIT_URDF_MODELS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/models")
 if(TARGET urdf_test)
   target_include_directories(urdf_test PRIVATE ${orocos_kdl_INCLUDE_DIRS})
-  target_compile_definitions(urdf_test PRIVATE VFKIT_SHARED_DIR="${VFKIT_SHARED_DIR}")
+  target_compile_definitions(urdf_test PRIVATE VFKIT_URDF_MODELS_DIR="${VFKIT_URDF_MODELS_DIR}")
   # One test checks the Panda's DH table (dh_chain) against its URDF.
   add_dependencies(urdf_test dh_chain)
 endif()
@@ -18,6 +18,6 @@ if(VFKIT_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_executable(robot_bench ${PROJECT_SOURCE_DIR}/tests/bench/robot_bench.cpp)
   target_link_libraries(robot_bench PRIVATE vfkit::core benchmark::benchmark)
-  target_compile_definitions(robot_bench PRIVATE VFKIT_SHARED_DIR="${VFKIT_SHARED_DIR}")
+  target_compile_definitions(robot_bench PRIVATE VFKIT_URDF_MODELS_DIR="${VFKIT_URDF_MODELS_DIR}")
   add_dependencies(robot_bench urdf steady_hand dh_chain)
 endif()

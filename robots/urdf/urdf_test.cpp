@@ -1,6 +1,6 @@
 // The urdf plugin against orocos KDL (an independent implementation of the same kinematics),
 // built here from urdfdom's model the way kdl_parser does it, on every robot description in
-// shared/robots/urdf; against finite differences of its own FK; against the closed form of the
+// robots/urdf/models; against finite differences of its own FK; against the closed form of the
 // planar 2-link fixture; and its error messages.
 
 #include <cmath>
@@ -30,17 +30,16 @@ namespace fs = std::filesystem;
 using vfkit::Json;
 using vfkit::Vector3;
 
-const fs::path kUrdfDir = fs::path(VFKIT_SHARED_DIR) / "robots" / "urdf";
+const fs::path kUrdfDir = fs::path(VFKIT_URDF_MODELS_DIR);
 
 struct ChainSpec {
   std::string base, tip;
   int dof;
 };
-// Base and end links from shared/robots/urdf/SOURCES.md. Every .urdf file there must be listed.
+// Base and end links from robots/urdf/models/SOURCES.md. Every .urdf file there must be listed.
 const std::map<std::string, std::vector<ChainSpec>> kChains = {
     {"panda.urdf", {{"panda_link0", "panda_link8", 7}, {"panda_link0", "panda_hand_tcp", 7}}},
     {"iiwa14.urdf", {{"iiwa_link_0", "iiwa_link_ee", 7}}},
-    {"ur5e.urdf", {{"base_link", "tool0", 6}}},
     {"ur5.urdf", {{"base_link", "tool0", 6}}},
     {"dvrk_psm.urdf", {{"PSM1_base_link", "PSM1_tool_tip_link", 6}}},
     {"planar_2link.urdf", {{"base", "tip", 2}}},
@@ -220,12 +219,12 @@ TEST(Urdf, ResolvesARelativeFileAgainstTheJsonFolder) {
   vfkit::PluginRegistry registry;
   vfkit::ParamContext context{kUrdfDir.parent_path()};
   auto robot = registry.create_robot(
-      "urdf", {{"file", "urdf/planar_2link.urdf"}, {"base_link", "base"}, {"tip_link", "tip"}},
+      "urdf", {{"file", "models/planar_2link.urdf"}, {"base_link", "base"}, {"tip_link", "tip"}},
       context);
   EXPECT_EQ(robot->dof(), 2);
   // Without base_link the chain starts at the URDF's root link.
   auto from_root = registry.create_robot(
-      "urdf", {{"file", (kUrdfDir / "ur5e.urdf").string()}, {"tip_link", "tool0"}}, {});
+      "urdf", {{"file", (kUrdfDir / "ur5.urdf").string()}, {"tip_link", "tool0"}}, {});
   EXPECT_EQ(from_root->link_names().front(), "world");
   EXPECT_EQ(from_root->dof(), 6);
 }

@@ -62,7 +62,7 @@ void run(benchmark::State& state, const char* plugin, const Json& params, const 
 
 void BM_PandaUrdf(benchmark::State& state) {
   const std::string file =
-      (std::filesystem::path(VFKIT_SHARED_DIR) / "robots/urdf/panda.urdf").string();
+      (std::filesystem::path(VFKIT_URDF_MODELS_DIR) / "panda.urdf").string();
   run(state, "urdf", {{"file", file}, {"base_link", "panda_link0"}, {"tip_link", "panda_link8"}},
       "panda_link8");
 }
