@@ -26,6 +26,7 @@ endfunction()
 vfkit_core_test(params_test)
 vfkit_core_test(assembly_test)
 vfkit_core_test(polytope_test)
+vfkit_core_test(fixture_layout_test)
 vfkit_core_test(qp_dump_test)
 vfkit_core_test(plugin_registry_test LINK ${CMAKE_DL_LIBS}
   DEPENDS lifetime_probe duplicate_a duplicate_b test_wrong_abi test_no_descriptor
@@ -33,7 +34,7 @@ vfkit_core_test(plugin_registry_test LINK ${CMAKE_DL_LIBS}
           test_static_marker test_misnamed_marker test_renamed_probe test_kind_probe glitch)
 vfkit_core_test(cli_test LINK nlohmann_json::nlohmann_json DEPENDS vfkit qp lsi sqp steady_hand follow_curve port follow_input)
 vfkit_core_test(controller_test LINK vfkit_test_support
-  DEPENDS planar_nlink stay_on_point follow_input qp)
+  DEPENDS planar_nlink stay_on_point follow_input port qp sqp)
 vfkit_core_test(fixture_errors_test LINK vfkit_test_support
   DEPENDS planar_nlink stay_on_point move_along_line stay_above_plane follow_input qp)
 vfkit_core_test(failsafe_test
@@ -41,6 +42,15 @@ vfkit_core_test(failsafe_test
 vfkit_core_test(failsafe_property_test
   DEPENDS planar_nlink steady_hand stay_on_point stay_above_plane follow_input qp lsi sqp ipopt)
 set_tests_properties(failsafe_property_test PROPERTIES LABELS "core;property")
+# The hard guarantee on the true kinematics, judged with orocos KDL (docs/safety.md).
+find_package(orocos_kdl REQUIRED)
+find_package(urdfdom REQUIRED)
+vfkit_core_test(true_kinematics_property_test
+  LINK vfkit_test_support urdfdom::urdfdom_model ${orocos_kdl_LIBRARIES}
+  DEPENDS urdf qp sqp stay_on_point stay_above_plane move_along_line maintain_direction port
+          follow_input)
+target_include_directories(true_kinematics_property_test PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+set_tests_properties(true_kinematics_property_test PROPERTIES LABELS "core;property")
 vfkit_core_test(numerical_robustness_test
   DEPENDS planar_nlink steady_hand stay_on_point follow_input qp lsi sqp)
 vfkit_core_test(hostile_files_test

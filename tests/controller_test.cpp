@@ -85,16 +85,20 @@ TEST(Controller, HardLinearConstraintHoldsAndTheMotionIsAsGoodAsTheBestBoundaryP
   const FrameState& tip = c.frame_state(0);
   const Vector3 moved = tip.J_base.topRows<3>() * dq;
   const std::vector<Vector3> normals = sphere_normals(16);
+  // The inscribed polyhedron's faces: at 1 mm / R, so that its corners touch the 1 mm ball.
+  const double h = c.fixture_layout(0).level(0.001);
+  EXPECT_NEAR(h, 0.001 / circumradius(normals), 1e-15);
   double best_x = std::numeric_limits<double>::infinity();
   for (const Vector3& n : normals) {
-    EXPECT_LE(n.dot(moved), 0.001 + 1e-9);
-    if (n.x() > 1e-12) best_x = std::min(best_x, 0.001 / n.x());
+    EXPECT_LE(n.dot(moved), h + 1e-9);
+    if (n.x() > 1e-12) best_x = std::min(best_x, h / n.x());
   }
+  EXPECT_LE(moved.norm(), 0.001 + 1e-9) << "inside the ball as written";
   // Independent optimum bound: the point t e_x on the polyhedron's boundary is reachable (the
   // arm is redundant in the plane), so the solver's motion is at least as close to 5 mm x.
   const Vector3 desired(0.005, 0, 0);
   EXPECT_LE((moved - desired).norm(), (Vector3(best_x, 0, 0) - desired).norm() + 1e-9);
-  EXPECT_GT(moved.x(), 0.0009);  // it did move toward the user's pull
+  EXPECT_GT(moved.x(), 0.85 * h);  // it did move toward the user's pull
 }
 
 TEST(Controller, SoftConstraintUsesSlackUpToItsBoundAndStiffnessFollowsTheSlackWeight) {
@@ -200,8 +204,9 @@ TEST(Controller, TheInfeasibleCulpritIsOutsideItsPolytopeNotOnlyOutsideItsBall) 
   // the ball, inside the cube (0.85 mm on each axis), so dq = 0 satisfies it as posed.
   // Fixture 2: 50 mm away, which steps of 1e-4 rad cannot undo. Judged by the ball radius,
   // the culprit was fixture 0.
-  Json doc = point_assembly({{"form", "linear"}, {"hyperplanes", 6}, {"preferred", 0.001}},
-                            Vector3(0.00085, 0.00085, 0));
+  Json doc = point_assembly(
+      {{"form", "linear"}, {"hyperplanes", 6}, {"preferred", 0.001}, {"polytope", "circumscribed"}},
+      Vector3(0.00085, 0.00085, 0));
   Json far = doc["fixtures"][0];
   const Vector3 far_point = planar_tip(kQ0) + Vector3(0.05, 0, 0);
   far["name"] = "far";
@@ -402,6 +407,124 @@ TEST(Controller, BuildErrorsNameTheFileAndTheJsonPath) {
                                    0),
             0u)
       << build_error(doc);
+}
+
+TEST(Controller, AFailedCycleKeepsTheNominalErrorsAtQ) {
+  Json doc = point_assembly(kHardLinear, Vector3(0.05, 0, 0));  // 50 mm away, 1 mm allowed
+  doc["bounds"]["max_joint_step"] = 1e-4;                       // one number: every joint
+  Built built(doc);
+  VectorX dq(3);
+  const CycleResult r =
+      built.controller->step(built.controller->initial_configuration(), Vector6::Zero(), dq);
+  ASSERT_EQ(r.status, CycleStatus::infeasible);
+  EXPECT_NEAR(built.controller->fixture_reports()[0].nominal_error, 0.05, 1e-12);
+}
+
+TEST(Controller, AStartBeyondAForbiddenBoundaryIsNamedWithItsDistance) {
+  Built built(point_assembly(kHardLinear, Vector3(0.05, 0, 0)));
+  try {
+    built.controller->check_initial_configuration();
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("test.json: robot.q0: fixture 'point' starts outside "
+                                          "its forbidden boundary: error 0.05 m against a limit "
+                                          "of 0.001 (0.049 beyond)",
+                                          0),
+              0u)
+        << e.what();
+  }
+  Built inside(point_assembly(kHardLinear));
+  EXPECT_NO_THROW(inside.controller->check_initial_configuration());
+}
+
+TEST(Controller, TheDefaultStepBoundFollowsTheSmallestRegion) {
+  Json doc = point_assembly(kHardLinear);
+  doc.erase("bounds");
+  Built built(doc);
+  // sqrt(2 * 1 mm) = 0.0447 rad per joint.
+  const Problem& p = built.controller->problem();
+  VectorX dq(3);
+  built.controller->step(built.controller->initial_configuration(), Vector6::Zero(), dq);
+  for (int j = 0; j < 3; ++j) EXPECT_NEAR(p.ub[j], std::sqrt(0.002), 1e-15);
+}
+
+// The slack is a distance in both forms and its bound is the band: at equilibrium the push
+// balances the slack's cost, w_f k F T = w_s^2 s ds/dd (d the penetration), with s = d along
+// a linear face and s = d (d + 2 p) / (p + L) in the nonlinear ball's band (controller.cpp).
+TEST(Controller, OneSlackWeightMeansTheSamePenaltyInBothForms) {
+  for (double slack_weight : {0.3, 1.0, 1e3}) {
+    double penetration[2] = {0, 0};
+    for (int form = 0; form < 2; ++form) {
+      Json doc = point_assembly({{"form", form == 0 ? "linear" : "nonlinear"},
+                                 {"hyperplanes", 6},  // a cube: the +y face meets the push
+                                 {"preferred", 0.001},
+                                 {"limit", 0.003},
+                                 {"slack_weight", slack_weight}});
+      doc["solver"] = {{"plugin", form == 0 ? "qp" : "sqp"}, {"params", {{"max_time", 10.0}}}};
+      if (form == 0) doc["solver"]["params"] = Json::object();
+      doc["input"]["force_gain"] = 0.01;
+      Built built(doc);
+      Controller& c = *built.controller;
+      VectorX q = c.initial_configuration(), dq(3);
+      Vector6 force = Vector6::Zero();
+      force[1] = 2.0;  // along +y: 0.02 mm per cycle asked for
+      for (int k = 0; k < 3000; ++k) {
+        ASSERT_EQ(c.step(q, force, dq).status, CycleStatus::ok);
+        q += dq;
+      }
+      // Past the preferred boundary along the push: the cube's +y face, or the ball.
+      penetration[form] = c.fixture_reports()[0].nominal_error - c.fixture_layout(0).level(0.001);
+    }
+    // w_f = 1 (follow_input), k T = 1e-5 m/N, F = 2 N.
+    const double push = 1e-5 * 2.0 / (slack_weight * slack_weight);
+    const double expected_linear = push;
+    const double p = 0.001, l = 0.003;
+    double lo = 0.0, hi = l - p;  // bisection on d (d + 2p)/(p + l) * 2 (d + p)/(p + l) = push
+    for (int k = 0; k < 200; ++k) {
+      const double d = 0.5 * (lo + hi);
+      (d * (d + 2 * p) * 2 * (d + p) / ((p + l) * (p + l)) < push ? lo : hi) = d;
+    }
+    const double expected_nonlinear = lo;
+    EXPECT_NEAR(penetration[0], expected_linear, 0.05 * expected_linear + 2e-6)
+        << "linear, w_s " << slack_weight;
+    EXPECT_NEAR(penetration[1], expected_nonlinear, 0.05 * expected_nonlinear + 2e-6)
+        << "nonlinear, w_s " << slack_weight;
+  }
+}
+
+TEST(Controller, APortNamesItsFrameRequirement) {
+  const Json port_fixture = {{"name", "port"},
+                             {"primitive", "port"},
+                             {"frame", "shaft"},
+                             {"weight", 0.0},
+                             {"params", {{"port", {0.5, 0.3, 0.0}}}},
+                             {"constraint", kHardLinear}};
+  Json doc = point_assembly(kHardLinear);
+  doc["fixtures"] = Json::array({port_fixture});
+  doc["frames"].push_back({{"name", "shaft"},
+                           {"type", "closest_point"},
+                           {"link", "tip"},
+                           {"line_direction", {1, 0, 0}},
+                           {"target", {0.5, 0.3, 0.0}}});
+  EXPECT_EQ(build_error(doc), "no error");
+  Json moved = doc;
+  moved["frames"][1]["target"] = {0.5, 0.31, 0.0};
+  EXPECT_EQ(build_error(moved).rfind("test.json: frames[1].target: frame 'shaft' targets", 0), 0u)
+      << build_error(moved);
+  Json clamped = doc;
+  clamped["frames"][1]["segment"] = {0.03, 0.2};
+  EXPECT_EQ(build_error(clamped).rfind("test.json: frames[1].segment: primitive 'port' "
+                                       "constrains the whole shaft line",
+                                       0),
+            0u)
+      << build_error(clamped);
+  Json link = doc;
+  link["fixtures"][0]["frame"] = "tip";
+  EXPECT_EQ(build_error(link).rfind("test.json: fixtures[0].frame: primitive 'port' needs a "
+                                    "closest_point frame",
+                                    0),
+            0u)
+      << build_error(link);
 }
 
 }  // namespace

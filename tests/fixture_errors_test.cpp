@@ -72,9 +72,14 @@ TEST(FixtureErrors, MeasuresTheClosedFormDistancesOnTheForwardKinematics) {
   }
 }
 
-TEST(FixtureErrors, EnforcedBoundaryIsTheLimitTimesTheLinearFormsCircumradius) {
+TEST(FixtureErrors, EnforcedBoundaryIsTheLimitOrTheCircumscribedPolytopesCircumradius) {
   PluginRegistry registry;
-  FixtureErrors truth(assembly(), registry);
+  Assembly inscribed = assembly();
+  FixtureErrors by_default(inscribed, registry);
+  EXPECT_DOUBLE_EQ(by_default.enforced(1), 0.3) << "the inscribed 8-gon never passes the limit";
+  Assembly circumscribed = assembly();
+  circumscribed.fixtures[1].constraint.polytope = "circumscribed";
+  FixtureErrors truth(circumscribed, registry);
   EXPECT_TRUE(truth.constrained(0) && truth.constrained(1) && truth.constrained(2));
   EXPECT_FALSE(truth.constrained(3));
   EXPECT_EQ(truth.shape(1), ErrorShape::polygon);

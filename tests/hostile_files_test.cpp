@@ -32,7 +32,7 @@ Json valid_assembly() {
     "frames": [{"name": "tip", "link": "tip"}],
     "fixtures": [
       {"name": "point", "primitive": "stay_on_point", "frame": "tip", "weight": 0.5,
-       "params": {"point": [0.5, 0.6, 0.0], "return_gain": 0.1},
+       "params": {"point": [0.6636, 0.5198, 0.0], "return_gain": 0.1},
        "constraint": {"form": "linear", "hyperplanes": 16, "preferred": 0.001, "limit": 0.002,
                       "slack_weight": 10.0}},
       {"name": "floor", "primitive": "stay_above_plane", "frame": "tip",

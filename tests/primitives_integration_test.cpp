@@ -160,18 +160,19 @@ TEST(PrimitivesIntegration, SoftPointUsesSlackUpToItsBoundAndCostGrowsWithThePus
   const Trajectory soft = run(assembly_with(fixture(1e-3)), force({20, 0, 0}), 300);
   double max_slack = 0.0;
   for (const FixtureReport& rep : soft.reports) max_slack = std::max(max_slack, rep.slack);
-  EXPECT_LE(max_slack, rl - rp + 1e-12);
-  EXPECT_GT(max_slack, 0.9 * (rl - rp));
-  const double outer = rl * circumradius(sphere_normals(16));
-  EXPECT_GT((tip_at(soft.q) - x0).norm(), 0.9 * rl);
-  EXPECT_LE((tip_at(soft.q) - x0).norm(), outer * 1.001 + 1e-7);
+  // The inscribed 16-face polyhedron: faces at r / R, corners on the ball of radius r.
+  const double face = 1.0 / circumradius(sphere_normals(16));
+  EXPECT_LE(max_slack, (rl - rp) * face + 1e-12);
+  EXPECT_GT(max_slack, 0.9 * (rl - rp) * face);
+  EXPECT_GT((tip_at(soft.q) - x0).norm(), 0.9 * rl * face);
+  EXPECT_LE((tip_at(soft.q) - x0).norm(), rl + 1e-6);
   // A stiffer soft fixture (w_s = 1): the equilibrium lies inside the safety region and moves
   // out, with a larger slack cost, as the user pushes harder.
   double last_error = 0.0, last_cost = 0.0;
   for (double f : {5.0, 10.0, 20.0}) {
     const Trajectory r = run(assembly_with(fixture(1.0)), force({f, 0, 0}), 300);
     const FixtureReport& end = r.reports.back();
-    EXPECT_GT(end.error_after, rp) << "force " << f;
+    EXPECT_GT(end.error_after, rp * face) << "force " << f;
     EXPECT_LT(end.error_after, rl) << "force " << f;
     EXPECT_GT(end.error_after, last_error) << "force " << f;
     EXPECT_GT(end.slack_cost, last_cost) << "force " << f;
@@ -311,7 +312,12 @@ TEST(PrimitivesIntegration, NonlinearHardPointHoldsTheBallAndStopsInsideTheLinea
   const double d_linear = (tip_at(linear.q) - x0).norm();
   EXPECT_GT(d_nonlinear, 0.99 * r);
   EXPECT_LE(d_nonlinear, r + 1e-7);  // the ball itself, up to the arm's O(dq^2) linearisation
-  EXPECT_GT(d_linear, d_nonlinear + 0.05 * r);  // the circumscribing polyhedron lets it further
+  EXPECT_LE(d_linear, r + 1e-6);     // the inscribed polyhedron stays inside the ball
+  // The paper's circumscribed polyhedron lets it further, to its corners.
+  Json circumscribed = point_fixture(x0, "linear", r, r, 0.0);
+  circumscribed["constraint"]["polytope"] = "circumscribed";
+  const Trajectory paper = run(assembly_with(circumscribed, "qp"), force({20, 10, 0}), 60);
+  EXPECT_GT((tip_at(paper.q) - x0).norm(), d_nonlinear + 0.05 * r);
 }
 
 TEST(PrimitivesIntegration, NonlinearSoftPointSlackStaysWithinItsBound) {
@@ -319,8 +325,8 @@ TEST(PrimitivesIntegration, NonlinearSoftPointSlackStaysWithinItsBound) {
   const double rp = 0.001, rl = 0.002;
   const Trajectory soft = run(assembly_with(point_fixture(x0, "nonlinear", rp, rl, 1e-3), "ipopt"),
                               force({20, 0, 0}), 80);
-  // The nonlinear ball's slack is in units of 0.5 r^2.
-  const double bound = 0.5 * (rl * rl - rp * rp);
+  // The nonlinear ball's slack is a length, bounded by the band.
+  const double bound = rl - rp;
   double max_slack = 0.0;
   for (const FixtureReport& rep : soft.reports) {
     max_slack = std::max(max_slack, rep.slack);

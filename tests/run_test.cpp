@@ -295,8 +295,8 @@ TEST(NormalForce, NonlinearFormNeverLeavesTheExactRegion) {
 
 // Figures 6 and 7 in the nonlinear form (docs/experiments.md): soft, the handle follows the
 // user until the errors reach their exact limits, where they stop (no circumscription
-// overshoot); hard, the objective rises once the error passes the preferred radius, but with
-// the slack in m^2 the error keeps growing past it (a stiff spring, not the linear form's wall).
+// overshoot); hard (w_s = 1e3 on a slack in metres, as in the linear form), the objective
+// rises once the error reaches the preferred radius, and the error stays there.
 TEST(NormalForce, NonlinearFormsReproduceFiguresSixAndSeven) {
   SKIP_WITHOUT_SQP();
   const RunRecord soft = run("port_and_path_normal_force_soft_nonlinear.json");
@@ -328,8 +328,7 @@ TEST(NormalForce, NonlinearFormsReproduceFiguresSixAndSeven) {
   EXPECT_GE(std::max(hard_error[first + 1], hard.col("port_error")[first + 1]),
             0.95 * hard_path.preferred);
   EXPECT_GT(hard_objective[first + 200], 2.0 * hard_objective[first]);
-  EXPECT_GT(hard_path.max_error, 1.5 * hard_path.preferred) << "past the preferred radius";
-  EXPECT_LT(hard_path.max_error, 0.5 * hard_path.limit);
+  EXPECT_LT(hard_path.max_error, 1.02 * hard_path.preferred) << "held at the preferred radius";
 }
 
 // ---------------------------------------------------------------------------------------------

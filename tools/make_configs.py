@@ -159,6 +159,9 @@ def planar(form):
     constraint = {"form": form, "preferred": 0.005}
     if form == "linear":
         constraint["hyperplanes"] = 6  # a cube about the ball: a square in the arm's plane
+        # The paper's construction (Figure 3): the cube circumscribes the ball, so its corners
+        # reach sqrt(2) x the radius in the arm's plane, the overshoot Figure 5 shows.
+        constraint["polytope"] = "circumscribed"
     return {
         "name": f"planar 6-link, joint 3 held to a point, {form}",
         "description": "Figure 5: joint 3 held within 5 mm of a point while the user drags the "

@@ -16,6 +16,7 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1${UBSAN_OPTIONS:+:$UBSAN
 # The soak test's 10^6 cycles take a minute in the release build and ten times that here; the
 # sanitized run checks the same loop for 10^5 cycles (VFKIT_SOAK_CYCLES overrides).
 export VFKIT_SOAK_CYCLES="${VFKIT_SOAK_CYCLES:-100000}"
+export VFKIT_PROPERTY_CYCLES="${VFKIT_PROPERTY_CYCLES:-20000}"
 # sdk_test is left out: it installs this build and compiles the examples against it without
 # sanitizer flags, and an uninstrumented program cannot load an ASan libvfkit_core ("ASan
 # runtime does not come first"). It tests packaging, which the release suite covers.

@@ -64,8 +64,8 @@ void ConstraintSpec::describe(ParamSchema<ConstraintSpec>& s) {
                            "(needs a nonlinear solver)",
             .required = true});
   s.add("hyperplanes", &ConstraintSpec::hyperplanes,
-        {.description = "linear form: number of faces N of the circumscribing polygon or "
-                        "polyhedron (ignored for a half-space)",
+        {.description = "linear form: number of faces N of the polygon or polyhedron "
+                        "(ignored for a half-space)",
          .min = 3,
          .max = 256});
   s.add("preferred", &ConstraintSpec::preferred,
@@ -82,6 +82,16 @@ void ConstraintSpec::describe(ParamSchema<ConstraintSpec>& s) {
                         "1e+3 hard); required when limit > preferred",
          .min = 0.0,
          .max = kMaxSlackWeight});
+  s.choice("polytope", &ConstraintSpec::polytope, {"inscribed", "circumscribed"},
+           {.description = "linear form: inscribed, the N hyperplanes lie inside the region "
+                           "(never past limit); circumscribed, they touch it from outside (the "
+                           "paper's Figure 3: corners past limit by 1/cos(pi/N) for a polygon)"});
+  s.add("tolerance", &ConstraintSpec::tolerance,
+        {.unit = "m or rad",
+         .description = "how far the true error at q + dq may pass limit before the controller "
+                        "corrects or holds (default: 1e-6 m, 1e-4 rad)",
+         .min = 0.0,
+         .max = 1.0});
 }
 
 void FixtureSpec::describe(ParamSchema<FixtureSpec>& s) {
@@ -124,7 +134,8 @@ void BoundsSpec::describe(ParamSchema<BoundsSpec>& s) {
   s.add("max_joint_step", &BoundsSpec::max_joint_step,
         {.unit = "rad or m",
          .description = "bound on |dq| per cycle: one value for every joint, or one per joint "
-                        "(default: none)",
+                        "(default: sqrt(2 r), r the smallest limit of a constrained region, "
+                        "within [0.01, 0.2])",
          .min = 0.0,
          .min_exclusive = true,
          .max_items = 1000});
@@ -313,6 +324,14 @@ void check_assembly(const Assembly& a) {
     if (!(c.slack_weight >= 0.0 && c.slack_weight <= kMaxSlackWeight)) {
       throw InputError(path + ".constraint.slack_weight",
                        number("a number in [0, ", c.slack_weight, kMaxSlackWeight));
+    }
+    if (c.polytope != "inscribed" && c.polytope != "circumscribed") {
+      throw InputError(path + ".constraint.polytope",
+                       "expected one of inscribed, circumscribed, got '" + c.polytope + "'");
+    }
+    if (!(c.tolerance >= 0.0 && c.tolerance <= 1.0)) {
+      throw InputError(path + ".constraint.tolerance",
+                       number("a number in [0, ", c.tolerance, 1.0));
     }
     if (c.soft() && !(c.slack_weight > 0.0)) {
       throw InputError(path + ".constraint.slack_weight",

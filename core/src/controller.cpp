@@ -7,7 +7,8 @@
 
 #include "assembly_check.h"
 #include "task_frames.h"
-#include "vfkit/polytope.h"
+#include "vfkit/fixture_errors.h"
+#include "vfkit/fixture_layout.h"
 
 namespace vfkit {
 
@@ -40,33 +41,105 @@ constexpr long long kMaxProblemEntries = 8388608;
 // well above solver round-off at the radians scale, far below the robots' resolution (10 um).
 constexpr double kFeasibilityTolerance = 1e-9;
 
-// One fixture as the controller runs it: its primitive, where its rows and slacks live in the
-// problem, and the hyperplane normals of its linear form.
+// Re-solves with the limits pulled in by what the true kinematics showed, before the step is
+// shortened instead (Controller::Impl::hold_true_boundaries).
+constexpr int kMaxCorrections = 2;
+// Step shortening: dq, dq/2, ... dq/2^kMaxHalvings; beyond that the controller holds.
+constexpr int kMaxHalvings = 8;
+
+// One fixture as the controller runs it: its primitive, its layout, and where its rows and
+// slacks live in the problem.
 struct Fixture {
   std::string name;
   PluginPtr<Primitive> primitive;
   int frame = 0;
   double weight = 1.0;
-  ConstraintSpec constraint;
-  ErrorShape shape = ErrorShape::none;
-  int dim = 0;
-  bool constrained = false;
-  bool linear = false;
-  bool soft = false;
+  double slack_weight = 0.0;
+  FixtureLayout layout;
   ObjectiveBlock objective;
   int first_row = 0;    // linear rows in A, or the nonlinear constraint's index
-  int rows = 0;         // linear rows (N, or 1 for a half-space); 1 if nonlinear
   int first_slack = 0;  // index among the slacks (variable n_dq + first_slack)
-  int slacks = 0;
-  Eigen::Matrix<double, Eigen::Dynamic, 3> normals;  // rows: n_k in error space
-  double level_preferred = 0.0;                      // constraint level of the preferred region
-  double level_limit = 0.0;                          // ... and of the forbidden boundary
+  // How far this cycle's correction pulls the forbidden boundary in (region units), after the
+  // true kinematics at q + dq passed it; 0 outside a correction.
+  double shrink = 0.0;
+
+  // The constraint's right-hand side this cycle (region units: a face offset for the linear
+  // form, a radius or a half-space level otherwise) and the bound of each slack. A shrink eats
+  // the band first, then the preferred level; a ball's level never goes below 0.
+  void levels(double& level, double& slack_bound) const noexcept {
+    const bool ball = layout.shape != ErrorShape::halfspace;
+    if (!layout.soft) {
+      level = layout.level(layout.limit) - shrink;
+      slack_bound = 0.0;
+    } else {
+      level = layout.level(layout.preferred);
+      slack_bound = layout.slack_bound() - shrink;
+      if (slack_bound < 0.0) {
+        level += slack_bound;
+        slack_bound = 0.0;
+      }
+    }
+    if (ball && level < 0.0) level = 0.0;
+  }
+
+  // The nonlinear form's band on a ball: ||e|| <= level + d, penetration d in [0, band], is
+  // posed as (||e||^2 - level^2) / (preferred + limit) <= s, linear in the slack s, which is
+  // smooth where the exact radius is not (at e = 0) and keeps the slack a length: s equals the
+  // penetration at the outer edge (d = limit - preferred) and 2 preferred / (preferred +
+  // limit) times it at the preferred boundary. The outer edge stays exact.
+  bool nonlinear_ball_band() const noexcept {
+    return layout.soft && !layout.linear() && layout.shape != ErrorShape::halfspace;
+  }
+  // The slack value at which the error's norm is `radius`, for a band starting at `level`.
+  double ball_slack(double level, double radius) const noexcept {
+    return (radius * radius - level * level) / (layout.preferred + layout.limit);
+  }
 };
 
-// Level of a region of radius r in the units of the constraint value.
-double level(ErrorShape shape, bool linear, double r) {
-  if (linear || shape == ErrorShape::halfspace) return r;
-  return 0.5 * r * r;
+// Throws InputError if fixture `spec`'s frame is not what its primitive requires.
+void check_frame_requirement(const FrameRequirement& need, const Assembly& assembly, int frame,
+                             const FixtureSpec& spec, const std::string& path) {
+  if (!need.closest_point) return;
+  const FrameSpec& f = assembly.frames[static_cast<std::size_t>(frame)];
+  const std::string where = "frames[" + std::to_string(frame) + "]";
+  if (f.type != "closest_point") {
+    throw InputError(path + ".frame", "primitive '" + spec.primitive +
+                                          "' needs a closest_point "
+                                          "frame (the shaft point nearest its target); frame '" +
+                                          f.name + "' is of type " + f.type);
+  }
+  const double gap = (f.target - need.target).norm();
+  if (!(gap <= 1e-12 * (1.0 + need.target.norm()))) {
+    std::ostringstream msg;
+    msg << "frame '" << f.name << "' targets (" << f.target.transpose() << ") but primitive '"
+        << spec.primitive << "' is defined at (" << need.target.transpose() << "), " << gap
+        << " m apart: they must be the same point";
+    throw InputError(where + ".target", msg.str());
+  }
+  if (!need.allows_segment && !f.segment.empty()) {
+    throw InputError(where + ".segment",
+                     "primitive '" + spec.primitive +
+                         "' constrains the whole shaft line; a "
+                         "segment would clamp the frame's point where its error does not see it "
+                         "(limit the insertion with a stay_above_plane fixture instead)");
+  }
+}
+
+// The joint step bound when the assembly sets none (rad or m per cycle): sqrt(2 r) for the
+// smallest region radius r of a constrained fixture, the step at which the second-order term
+// of a 1 m lever, |dq|^2 / 2, equals that radius, clamped to [kMinDefaultStep,
+// kMaxDefaultStep]. It keeps the linearisation within the size of what it constrains; the
+// true-kinematics check (Step 5) is what guarantees the boundary.
+constexpr double kMinDefaultStep = 0.01;
+constexpr double kMaxDefaultStep = 0.2;
+double default_joint_step(const std::vector<Fixture>& fixtures) {
+  double smallest = kInfinity;
+  for (const Fixture& f : fixtures) {
+    if (!f.layout.constrained() || f.layout.shape == ErrorShape::halfspace) continue;
+    smallest = std::min(smallest, f.layout.limit);
+  }
+  if (smallest >= kInfinity) return kMaxDefaultStep;
+  return std::clamp(std::sqrt(2.0 * smallest), kMinDefaultStep, kMaxDefaultStep);
 }
 
 }  // namespace
@@ -89,6 +162,12 @@ struct Controller::Impl final : NonlinearConstraints {
   Jacobian task_joint;  // 6 x dof: a task-space metric times a frame Jacobian
   Eigen::Matrix<double, 3, Eigen::Dynamic> error_joint;  // de/ddx * J (dim x dof)
   UserCommand user;
+  // The true-kinematics check: its own robot, frames and primitives (FixtureErrors), the
+  // errors at q and at the candidate q + dq, the candidate, and the last step that passed the
+  // linearised checks.
+  std::unique_ptr<FixtureErrors> truth;
+  std::vector<double> error_now, error_next;
+  VectorX q_next, x_solved;
 
   bool evaluate(const Eigen::Ref<const VectorX>& xv, Eigen::Ref<VectorX> c,
                 Eigen::Ref<MatrixX> dc_dx) const noexcept override;
@@ -99,6 +178,9 @@ struct Controller::Impl final : NonlinearConstraints {
   double check_solution(int& culprit) const noexcept;
   int non_finite_culprit() noexcept;
   bool starts_beyond_its_boundary(const Fixture& f) const noexcept;
+  void write_levels(const Fixture& f) noexcept;
+  double true_excess(const Eigen::Ref<const VectorX>& q, int& culprit) noexcept;
+  bool hold_true_boundaries(const Eigen::Ref<const VectorX>& q, CycleResult& result) noexcept;
   void report() noexcept;
 };
 
@@ -175,24 +257,25 @@ void Controller::Impl::build(const PluginRegistry& registry) {
     for (std::size_t k = 0; k < assembly.frames.size(); ++k) {
       if (assembly.frames[k].name == spec.frame) f.frame = static_cast<int>(k);
     }
+    check_frame_requirement(f.primitive->frame_requirement(), assembly, f.frame, spec, path);
     f.weight = spec.weight;
-    f.constraint = spec.constraint;
-    f.shape = f.primitive->shape();
-    f.dim = error_dimension(f.shape);
-    f.constrained = !spec.constraint.form.empty();
-    if (f.constrained && f.shape == ErrorShape::none) {
-      throw InputError(path + ".constraint", "primitive '" + spec.primitive +
-                                                 "' has no constraint (objective only); remove "
-                                                 "the constraint entry");
-    }
-    if (f.constrained && f.shape != ErrorShape::halfspace && spec.constraint.preferred < 0) {
+    f.slack_weight = spec.constraint.slack_weight;
+    const ErrorShape shape = f.primitive->shape();
+    if (!spec.constraint.form.empty() && shape != ErrorShape::halfspace &&
+        spec.constraint.preferred < 0) {
       throw InputError(path + ".constraint.preferred",
                        "expected a non-negative radius, got " +
                            std::to_string(spec.constraint.preferred) +
                            " (only a half-space allows negative margins)");
     }
-    f.linear = spec.constraint.form == "linear";
-    f.soft = f.constrained && spec.constraint.soft();
+    try {
+      f.layout = make_fixture_layout(spec.constraint, shape, f.primitive->region_unit());
+    } catch (const InputError& e) {
+      if (e.path().empty()) {
+        throw InputError(path + ".constraint", "primitive '" + spec.primitive + "' " + e.message());
+      }
+      throw InputError(path + ".constraint." + e.path(), e.message());
+    }
     const int n_objective = f.primitive->objective_rows();
     if (n_objective < 0 || n_objective > 64) {
       throw InputError(path + ".primitive", "primitive declares " + std::to_string(n_objective) +
@@ -200,35 +283,10 @@ void Controller::Impl::build(const PluginRegistry& registry) {
     }
     f.objective.rows.setZero(n_objective, 6);
     f.objective.target.setZero(n_objective);
-    if (f.constrained && f.linear) {
-      const int n = f.shape == ErrorShape::halfspace ? 1 : spec.constraint.hyperplanes;
-      try {
-        if (f.shape == ErrorShape::halfspace) {
-          f.normals.setZero(1, 3);
-          f.normals(0, 0) = 1.0;
-        } else if (f.shape == ErrorShape::polygon) {
-          const auto normals = polygon_normals(n);
-          f.normals.setZero(n, 3);
-          for (int k = 0; k < n; ++k)
-            f.normals.row(k).head<2>() = normals[static_cast<std::size_t>(k)];
-        } else {
-          const auto normals = sphere_normals(n);
-          f.normals.setZero(n, 3);
-          for (int k = 0; k < n; ++k) f.normals.row(k) = normals[static_cast<std::size_t>(k)];
-        }
-      } catch (const InputError& e) {
-        throw InputError(path + ".constraint.hyperplanes", e.message());
-      }
-      f.rows = n;
-    } else if (f.constrained) {
-      f.rows = 1;
-    }
-    f.slacks = f.soft ? f.rows : 0;
-    f.level_preferred = level(f.shape, f.linear, spec.constraint.preferred);
-    f.level_limit = level(f.shape, f.linear, spec.constraint.limit);
     fixtures.push_back(std::move(f));
   }
 
+  if (max_step.empty()) step.setConstant(default_joint_step(fixtures));
   try {
     solver = registry.create_solver(assembly.solver.plugin, assembly.solver.params, context);
   } catch (const InputError& e) {
@@ -241,23 +299,22 @@ void Controller::Impl::build(const PluginRegistry& registry) {
     throw e.within("solver.plugin");
   }
   reports.assign(fixtures.size(), FixtureReport{});
+  truth = std::make_unique<FixtureErrors>(assembly, registry);
 }
 
 void Controller::Impl::size_problem() {
   ProblemShape shape;
   shape.n_dq = dof;
   for (Fixture& f : fixtures) {
-    if (f.constrained) {
-      if (f.linear) {
-        f.first_row = shape.m_linear;
-        shape.m_linear += f.rows;
-      } else {
-        f.first_row = shape.m_nonlinear;
-        shape.m_nonlinear += 1;
-      }
+    if (f.layout.linear()) {
+      f.first_row = shape.m_linear;
+      shape.m_linear += f.layout.rows;
+    } else if (f.layout.constrained()) {
+      f.first_row = shape.m_nonlinear;
+      shape.m_nonlinear += 1;
     }
     f.first_slack = shape.n_slack;
-    shape.n_slack += f.slacks;
+    shape.n_slack += f.layout.slacks;
   }
   // H and A are dense and every solver keeps a few copies: refuse a problem whose size (a
   // small file can ask for 16 soft fixtures of 256 faces on a 1000-joint arm) would exhaust
@@ -274,28 +331,33 @@ void Controller::Impl::size_problem() {
   problem.resize(shape);
   problem.nonlinear = shape.m_nonlinear > 0 ? this : nullptr;
   for (const Fixture& f : fixtures) {
-    for (int k = 0; k < f.slacks; ++k) {
+    for (int k = 0; k < f.layout.slacks; ++k) {
       problem.slacks[static_cast<std::size_t>(f.first_slack + k)] =
-          SlackLink{f.first_row + k, !f.linear};
+          SlackLink{f.first_row + k, !f.layout.linear()};
     }
   }
-  // The structure that does not depend on q: slack columns, slack costs and bounds, the open
-  // lower side of every row. assemble() rewrites only the dq columns.
+  // The structure that does not depend on q: slack columns and costs, the open lower side of
+  // every row. assemble() rewrites the dq columns and the levels. A slack is in region units
+  // in both forms (the distance the error goes past the preferred boundary), so one
+  // slack_weight is one penalty per metre (or radian) in either form.
   problem.lbA.setConstant(-kInfinity);
   for (const Fixture& f : fixtures) {
-    if (!f.soft) continue;
-    const double h = 2.0 * f.constraint.slack_weight * f.constraint.slack_weight;
-    for (int k = 0; k < f.slacks; ++k) {
+    if (!f.layout.soft) continue;
+    const double h = 2.0 * f.slack_weight * f.slack_weight;
+    for (int k = 0; k < f.layout.slacks; ++k) {
       const int v = dof + f.first_slack + k;
       problem.H(v, v) = h;
       problem.lb[v] = 0.0;
-      problem.ub[v] = f.level_limit - f.level_preferred;
-      if (f.linear) problem.A(f.first_row + k, v) = -1.0;
+      if (f.layout.linear()) problem.A(f.first_row + k, v) = -1.0;
     }
   }
   x = VectorX::Zero(shape.n());
+  x_solved = VectorX::Zero(shape.n());
+  q_next = VectorX::Zero(dof);
   task_joint.setZero(6, dof);
   error_joint.setZero(3, dof);
+  error_now.assign(fixtures.size(), 0.0);
+  error_next.assign(fixtures.size(), 0.0);
 }
 
 Controller::Controller(const Assembly& assembly, const PluginRegistry& registry)
@@ -342,18 +404,16 @@ void Controller::Impl::assemble(const Eigen::Ref<const VectorX>& q) noexcept {
       H.noalias() += J.transpose().lazyProduct(task_joint);
       g.noalias() -= J.transpose().lazyProduct(pull);
     }
-    if (f.constrained && f.linear) {
+    if (f.layout.linear()) {
+      const int dim = f.layout.dim;
       ErrorValue value;
       f.primitive->error(Vector6::Zero(), value);
-      auto error_rows = error_joint.topRows(f.dim);
-      error_rows.noalias() = value.de_ddx.topRows(f.dim).lazyProduct(J);
-      const auto normals = f.normals.leftCols(f.dim);
-      problem.A.block(f.first_row, 0, f.rows, n).noalias() = normals.lazyProduct(error_rows);
-      const double bound = f.soft ? f.level_preferred : f.level_limit;
-      problem.ubA.segment(f.first_row, f.rows).noalias() =
-          -normals.lazyProduct(value.e.head(f.dim));
-      problem.ubA.segment(f.first_row, f.rows).array() += bound;
+      auto error_rows = error_joint.topRows(dim);
+      error_rows.noalias() = value.de_ddx.topRows(dim).lazyProduct(J);
+      const auto normals = f.layout.normals.leftCols(dim);
+      problem.A.block(f.first_row, 0, f.layout.rows, n).noalias() = normals.lazyProduct(error_rows);
     }
+    write_levels(f);
   }
 
   // The damping lambda ||dq||^2 is relative to the objective's own scale (its largest
@@ -378,33 +438,59 @@ void Controller::Impl::assemble(const Eigen::Ref<const VectorX>& q) noexcept {
   }
 }
 
+// The right-hand sides of a fixture's linear rows, n_k' (e(0) + de/ddx J dq) <= level (+ s_k),
+// and its slacks' upper bound, for this cycle's levels (a correction changes them).
+void Controller::Impl::write_levels(const Fixture& f) noexcept {
+  if (!f.layout.constrained()) return;
+  double level = 0.0, slack_bound = 0.0;
+  f.levels(level, slack_bound);
+  if (f.nonlinear_ball_band()) slack_bound = f.ball_slack(level, level + slack_bound);
+  for (int k = 0; k < f.layout.slacks; ++k) problem.ub[dof + f.first_slack + k] = slack_bound;
+  if (!f.layout.linear()) return;
+  const int dim = f.layout.dim;
+  ErrorValue value;
+  f.primitive->error(Vector6::Zero(), value);
+  const auto normals = f.layout.normals.leftCols(dim);
+  problem.ubA.segment(f.first_row, f.layout.rows).noalias() =
+      -normals.lazyProduct(value.e.head(dim));
+  problem.ubA.segment(f.first_row, f.layout.rows).array() += level;
+}
+
+// The nonlinear form: a half-space e(dx) <= level + s; a region 0.5 ||e(dx)||^2 <= 0.5 (level +
+// s)^2, the exact ball of radius level + s with s in region units, smooth in dx and s.
 bool Controller::Impl::evaluate(const Eigen::Ref<const VectorX>& xv, Eigen::Ref<VectorX> c,
                                 Eigen::Ref<MatrixX> dc_dx) const noexcept {
   const int n = dof;
   dc_dx.setZero();
   for (const Fixture& f : fixtures) {
-    if (!f.constrained || f.linear) continue;
+    if (!f.layout.constrained() || f.layout.linear()) continue;
+    const int dim = f.layout.dim;
     const Jacobian& J = states[static_cast<std::size_t>(f.frame)].J_base;
     Vector6 dx;
     dx.noalias() = J * xv.head(n);
     ErrorValue value;
     f.primitive->error(dx, value);
     const int j = f.first_row;
-    double v;
+    double level = 0.0, slack_bound = 0.0;
+    f.levels(level, slack_bound);
+    const double s = f.layout.soft ? xv[n + f.first_slack] : 0.0;
     Eigen::Matrix<double, 1, 6> gradient_task;
-    if (f.shape == ErrorShape::halfspace) {
-      v = value.e[0];
+    if (f.layout.shape == ErrorShape::halfspace) {
+      c[j] = value.e[0] - level - s;
       gradient_task = value.de_ddx.row(0);
+      if (f.layout.soft) dc_dx(j, n + f.first_slack) = -1.0;
+    } else if (!f.layout.soft) {
+      c[j] = 0.5 * (value.e.head(dim).squaredNorm() - level * level);
+      gradient_task.noalias() = value.e.head(dim).transpose() * value.de_ddx.topRows(dim);
     } else {
-      v = 0.5 * value.e.head(f.dim).squaredNorm();
-      gradient_task.noalias() = value.e.head(f.dim).transpose() * value.de_ddx.topRows(f.dim);
-    }
-    c[j] = v - (f.soft ? f.level_preferred : f.level_limit);
-    dc_dx.row(j).head(n).noalias() = gradient_task * J;
-    if (f.soft) {
-      c[j] -= xv[n + f.first_slack];
+      // (||e||^2 - level^2) / (preferred + limit) <= s: see ball_slack_scale().
+      const double scale = 1.0 / (f.layout.preferred + f.layout.limit);
+      c[j] = scale * (value.e.head(dim).squaredNorm() - level * level) - s;
+      gradient_task.noalias() =
+          (2.0 * scale) * value.e.head(dim).transpose() * value.de_ddx.topRows(dim);
       dc_dx(j, n + f.first_slack) = -1.0;
     }
+    dc_dx.row(j).head(n).noalias() = gradient_task * J;
   }
   return c.allFinite() && dc_dx.allFinite();
 }
@@ -428,9 +514,9 @@ int Controller::Impl::non_finite_culprit() noexcept {
                ((2.0 * f.weight) * f.objective.rows.transpose().lazyProduct(f.objective.target))
                    .allFinite();
     }
-    if (finite && f.constrained && f.linear) {
-      finite = problem.A.block(f.first_row, 0, f.rows, dof).allFinite() &&
-               problem.ubA.segment(f.first_row, f.rows).allFinite();
+    if (finite && f.layout.linear()) {
+      finite = problem.A.block(f.first_row, 0, f.layout.rows, dof).allFinite() &&
+               problem.ubA.segment(f.first_row, f.layout.rows).allFinite();
     }
     if (!finite) return static_cast<int>(i);
   }
@@ -441,11 +527,12 @@ int Controller::Impl::non_finite_culprit() noexcept {
 // polytope (a start between the ball and a corner is inside and no culprit), in the nonlinear
 // form the exact ball or half-space.
 bool Controller::Impl::starts_beyond_its_boundary(const Fixture& f) const noexcept {
-  if (!f.constrained) return false;
-  if (!f.linear) return f.primitive->nominal_error() > f.constraint.limit;
-  // Row k at dq = 0: n_k . e <= level_preferred + s_k (soft, s_k <= the band) or level_limit.
-  const double band = f.soft ? f.level_limit - f.level_preferred : 0.0;
-  return -problem.ubA.segment(f.first_row, f.rows).minCoeff() > band;
+  if (!f.layout.constrained()) return false;
+  if (!f.layout.linear()) return f.primitive->nominal_error() > f.layout.limit;
+  // Row k at dq = 0: n_k . e <= level + s_k (soft, s_k <= the band) or level.
+  double level = 0.0, slack_bound = 0.0;
+  f.levels(level, slack_bound);
+  return -problem.ubA.segment(f.first_row, f.layout.rows).minCoeff() > slack_bound;
 }
 
 // Worst violation of a hard requirement by x, in m or rad: bounds on dq, the forbidden
@@ -463,16 +550,15 @@ double Controller::Impl::check_solution(int& culprit) const noexcept {
   }
   for (std::size_t i = 0; i < fixtures.size(); ++i) {
     const Fixture& f = fixtures[i];
-    if (!f.constrained) continue;
+    if (!f.layout.constrained()) continue;
     double excess = 0.0;
     // A slack is used only up to its bound: a slack within the bounds' tolerance but past
-    // the bound must not widen the forbidden boundary (for the nonlinear ball the slack is in
-    // m^2: 1e-9 more at a 0.1 mm limit would be 4 um of radius).
-    if (f.linear) {
-      for (int k = 0; k < f.rows; ++k) {
+    // the bound must not widen the forbidden boundary.
+    if (f.layout.linear()) {
+      for (int k = 0; k < f.layout.rows; ++k) {
         const int r = f.first_row + k;
         double beyond_bound = 0.0;
-        if (f.soft && k < f.slacks) {
+        if (k < f.layout.slacks) {
           const int js = n + f.first_slack + k;
           beyond_bound = std::max(0.0, x[js] - problem.ub[js]);
         }
@@ -484,15 +570,17 @@ double Controller::Impl::check_solution(int& culprit) const noexcept {
       dx.noalias() = J * x.head(n);
       ErrorValue value;
       f.primitive->error(dx, value);
+      double level = 0.0, slack_bound = 0.0;
+      f.levels(level, slack_bound);
       const int js = n + f.first_slack;
-      const double s = f.soft ? std::min(x[js], problem.ub[js]) : 0.0;
-      if (f.shape == ErrorShape::halfspace) {
-        excess = value.e[0] - (f.soft ? f.level_preferred + s : f.level_limit);
-      } else {
-        const double allowed =
-            std::sqrt(std::max(0.0, 2.0 * ((f.soft ? f.level_preferred + s : f.level_limit))));
-        excess = value.e.head(f.dim).norm() - allowed;
-      }
+      const double s = f.layout.soft ? std::min(x[js], problem.ub[js]) : 0.0;
+      const double allowed =
+          f.nonlinear_ball_band()
+              ? std::sqrt(std::max(0.0, level * level + (f.layout.preferred + f.layout.limit) * s))
+              : level + s;
+      excess = f.layout.shape == ErrorShape::halfspace
+                   ? value.e[0] - allowed
+                   : value.e.head(f.layout.dim).norm() - allowed;
     }
     if (!(excess <= worst)) {
       worst = std::isnan(excess) ? std::numeric_limits<double>::infinity() : excess;
@@ -500,6 +588,106 @@ double Controller::Impl::check_solution(int& culprit) const noexcept {
     }
   }
   return worst;
+}
+
+// How far the true errors at configuration `q_candidate` go past their forbidden boundaries
+// (region units; <= 0: every boundary holds), and the fixture that goes furthest. The
+// boundary is the enforced limit's outer radius plus the fixture's tolerance; a fixture
+// already past it at q (pushed there, or a start outside) passes if it does not go further
+// out. Infinite if the kinematics fail at q_candidate.
+double Controller::Impl::true_excess(const Eigen::Ref<const VectorX>& q_candidate,
+                                     int& culprit) noexcept {
+  culprit = -1;
+  if (!truth->evaluate(q_candidate, error_next)) return std::numeric_limits<double>::infinity();
+  double worst = -std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < fixtures.size(); ++i) {
+    const FixtureLayout& layout = fixtures[i].layout;
+    if (!layout.constrained()) continue;
+    const double edge = layout.enforced_limit.outer + layout.tolerance;
+    double excess = error_next[i] - edge;
+    if (error_now[i] > edge) excess = error_next[i] - error_now[i];
+    if (!(excess <= worst)) {
+      worst = std::isnan(excess) ? std::numeric_limits<double>::infinity() : excess;
+      culprit = static_cast<int>(i);
+    }
+  }
+  return worst;
+}
+
+// Step 5: the solved step on the robot's true forward kinematics. A step whose true errors pass
+// a forbidden boundary is corrected: re-solved with that boundary pulled in by what it
+// passed (the linearisation's own error, measured), at most kMaxCorrections times; then
+// shortened along dq (halvings: the shortened step satisfies the same linear rows, which are
+// convex and hold at dq = 0 when the start is inside). If no step holds, the cycle holds
+// still. Writes the accepted step into x and the true errors there into error_next.
+bool Controller::Impl::hold_true_boundaries(const Eigen::Ref<const VectorX>& q,
+                                            CycleResult& result) noexcept {
+  bool any = false;
+  for (const Fixture& f : fixtures) any = any || f.layout.constrained();
+  if (!any) return true;
+  for (std::size_t i = 0; i < fixtures.size(); ++i) {
+    const Fixture& f = fixtures[i];
+    if (!f.layout.constrained()) continue;
+    ErrorValue value;
+    f.primitive->error(Vector6::Zero(), value);
+    error_now[i] =
+        f.layout.shape == ErrorShape::halfspace ? value.e[0] : value.e.head(f.layout.dim).norm();
+  }
+  int culprit = -1;
+  double excess = 0.0;
+  x_solved = x;
+  for (int attempt = 0;; ++attempt) {
+    q_next.noalias() = q + x.head(dof);
+    excess = true_excess(q_next, culprit);
+    if (excess <= 0.0) break;
+    if (attempt == kMaxCorrections || culprit < 0) break;
+    for (std::size_t i = 0; i < fixtures.size(); ++i) {
+      Fixture& f = fixtures[i];
+      if (!f.layout.constrained()) continue;
+      const double edge = f.layout.enforced_limit.outer + f.layout.tolerance;
+      const double past = error_next[i] - std::max(edge, error_now[i]);
+      if (past > 0.0) {
+        f.shrink += past + f.layout.tolerance;
+        write_levels(f);
+      }
+    }
+    ++result.corrections;
+    const SolveInfo info = solver->solve(problem, x);
+    int unused = -1;
+    if (info.status != SolverStatus::optimal ||
+        !(check_solution(unused) <= kFeasibilityTolerance)) {
+      x = x_solved;
+      break;
+    }
+    result.solve.iterations += info.iterations;
+    x_solved = x;
+  }
+  if (excess > 0.0) {
+    // Shorten the last step that passed the linearised checks.
+    const double first_excess = excess;
+    const int first_culprit = culprit;
+    double scale = 1.0;
+    for (int k = 0; k < kMaxHalvings && excess > 0.0; ++k) {
+      scale *= 0.5;
+      q_next.noalias() = q + scale * x_solved.head(dof);
+      excess = true_excess(q_next, culprit);
+    }
+    if (excess > 0.0) {
+      result.status = CycleStatus::unsafe_solution;
+      result.culprit = first_culprit;
+      result.violation =
+          first_excess + (first_culprit >= 0
+                              ? fixtures[static_cast<std::size_t>(first_culprit)].layout.tolerance
+                              : 0.0);
+      result.reason =
+          "on the robot's true kinematics every step found crosses a fixture's forbidden "
+          "boundary by more than its tolerance";
+      return false;
+    }
+    x = scale * x_solved;
+    result.step_scale = scale;
+  }
+  return true;
 }
 
 void Controller::Impl::report() noexcept {
@@ -510,7 +698,9 @@ void Controller::Impl::report() noexcept {
     const Jacobian& J = states[static_cast<std::size_t>(f.frame)].J_base;
     Vector6 dx;
     dx.noalias() = J * x.head(n);
+    const double nominal = r.nominal_error;
     r = FixtureReport{};
+    r.nominal_error = nominal;
     if (f.objective.rows.rows() > 0 && f.weight > 0.0) {
       const Eigen::Index rows = f.objective.rows.rows();
       double sum = 0.0;
@@ -520,17 +710,17 @@ void Controller::Impl::report() noexcept {
       }
       r.objective = f.weight * sum;
     }
-    if (f.constrained) {
-      r.nominal_error = f.primitive->nominal_error();
+    if (f.layout.constrained()) {
       ErrorValue value;
       f.primitive->error(dx, value);
-      const bool halfspace = f.shape == ErrorShape::halfspace;
-      r.error_after = halfspace ? value.e[0] : value.e.head(f.dim).norm();
-      r.constraint = r.error_after - f.constraint.limit;
-      for (int k = 0; k < f.slacks; ++k) {
+      const bool halfspace = f.layout.shape == ErrorShape::halfspace;
+      r.error_after = halfspace ? value.e[0] : value.e.head(f.layout.dim).norm();
+      r.constraint = r.error_after - f.layout.limit;
+      r.true_error = error_next[i];
+      for (int k = 0; k < f.layout.slacks; ++k) {
         const double s = x[n + f.first_slack + k];
         r.slack = std::max(r.slack, s);
-        r.slack_cost += f.constraint.slack_weight * f.constraint.slack_weight * s * s;
+        r.slack_cost += f.slack_weight * f.slack_weight * s * s;
       }
     }
   }
@@ -539,6 +729,10 @@ void Controller::Impl::report() noexcept {
 CycleResult Controller::Impl::cycle(const Eigen::Ref<const VectorX>& q,
                                     const Vector6& wrench) noexcept {
   CycleResult result;
+  for (FixtureReport& r : reports) {
+    r = FixtureReport{};
+    r.nominal_error = std::numeric_limits<double>::quiet_NaN();
+  }
   if (q.size() != dof || !q.allFinite()) {
     result.status = CycleStatus::invalid_input;
     result.reason = "joint configuration q has the wrong size or a non-finite value";
@@ -574,15 +768,21 @@ CycleResult Controller::Impl::cycle(const Eigen::Ref<const VectorX>& q,
   if (dw.norm() > assembly.input.max_rotation) dw *= assembly.input.max_rotation / dw.norm();
   user.dx_desired << dp, dw;
 
-  // Step 2: the primitives' geometry of this cycle.
+  // Step 2: the primitives' geometry of this cycle, and the nominal errors at q (reported
+  // whatever the cycle's outcome).
   for (std::size_t i = 0; i < fixtures.size(); ++i) {
     Fixture& f = fixtures[i];
+    f.shrink = 0.0;
     if (!f.primitive->update(states[static_cast<std::size_t>(f.frame)], user)) {
-      result.status = CycleStatus::primitive_error;
-      result.culprit = static_cast<int>(i);
-      result.reason = "a primitive could not compute its geometry";
-      return result;
+      if (result.culprit < 0) result.culprit = static_cast<int>(i);
+      continue;
     }
+    reports[i].nominal_error = f.layout.constrained() ? f.primitive->nominal_error() : 0.0;
+  }
+  if (result.culprit >= 0) {
+    result.status = CycleStatus::primitive_error;
+    result.reason = "a primitive could not compute its geometry";
+    return result;
   }
 
   // Step 3: problem (4); Step 4: solve it.
@@ -632,6 +832,8 @@ CycleResult Controller::Impl::cycle(const Eigen::Ref<const VectorX>& q,
     result.reason = "the solver's motion violates a hard constraint or bound";
     return result;
   }
+  // Step 5: the step on the true kinematics.
+  if (!hold_true_boundaries(q, result)) return result;
   report();
   result.status = CycleStatus::ok;
   for (const FixtureReport& r : reports) result.objective += r.objective + r.slack_cost;
@@ -657,6 +859,28 @@ CycleResult Controller::step(const Eigen::Ref<const VectorX>& q, const Vector6& 
   return result;
 }
 
+void Controller::check_initial_configuration() {
+  Impl& s = *impl_;
+  const std::string file =
+      s.assembly.file.empty() ? std::string("<assembly>") : s.assembly.file.string();
+  if (!s.truth->evaluate(s.q0, s.error_next)) {
+    throw InputError("robot.q0", "the robot's kinematics or a task frame fail at q0").in_file(file);
+  }
+  for (std::size_t i = 0; i < s.fixtures.size(); ++i) {
+    const FixtureLayout& layout = s.fixtures[i].layout;
+    if (!layout.constrained()) continue;
+    const double error = s.error_next[i];
+    const double edge = layout.enforced_limit.outer;
+    if (!(error <= edge + layout.tolerance)) {
+      std::ostringstream msg;
+      msg << "fixture '" << s.fixtures[i].name << "' starts outside its forbidden boundary: error "
+          << error << " " << to_string(layout.unit) << " against a limit of " << edge << " ("
+          << error - edge << " beyond)";
+      throw InputError("robot.q0", msg.str()).in_file(file);
+    }
+  }
+}
+
 int Controller::dof() const noexcept { return impl_->dof; }
 const Robot& Controller::robot() const noexcept { return *impl_->robot; }
 const Assembly& Controller::assembly() const noexcept { return impl_->assembly; }
@@ -676,6 +900,9 @@ int Controller::frame_index(const std::string& name) const {
   throw InputError("", "unknown frame '" + name + "'");
 }
 Solver& Controller::solver() noexcept { return *impl_->solver; }
+const FixtureLayout& Controller::fixture_layout(int index) const noexcept {
+  return impl_->fixtures[static_cast<std::size_t>(index)].layout;
+}
 void Controller::reset() noexcept {
   impl_->x.setZero();
   impl_->solver->reset();

@@ -5,7 +5,6 @@
 #include <string>
 
 #include "task_frames.h"
-#include "vfkit/polytope.h"
 
 namespace vfkit {
 
@@ -17,7 +16,7 @@ struct FixtureErrors::Impl {
   struct Entry {
     PluginPtr<Primitive> primitive;  // null: unconstrained fixture
     int frame = 0;
-    double enforced = 0.0;
+    FixtureLayout layout;
   };
   PluginPtr<Robot> robot;
   std::vector<std::unique_ptr<TaskFrame>> frames;
@@ -42,16 +41,10 @@ FixtureErrors::FixtureErrors(const Assembly& a, const PluginRegistry& registry)
     for (std::size_t k = 0; k < a.frames.size(); ++k) {
       if (a.frames[k].name == spec.frame) e.frame = static_cast<int>(k);
     }
-    const ConstraintSpec& c = spec.constraint;
-    if (!c.form.empty()) {
+    if (constraint_form(spec.constraint.form) != ConstraintForm::none) {
       e.primitive = registry.create_primitive(spec.primitive, spec.params, context);
-      const double limit = std::max(c.limit, c.preferred);
-      const ErrorShape shape = e.primitive->shape();
-      e.enforced = limit;
-      if (c.form == "linear" && shape != ErrorShape::halfspace) {
-        e.enforced *= shape == ErrorShape::polygon ? circumradius(polygon_normals(c.hyperplanes))
-                                                   : circumradius(sphere_normals(c.hyperplanes));
-      }
+      e.layout =
+          make_fixture_layout(spec.constraint, e.primitive->shape(), e.primitive->region_unit());
     }
     s.entries.push_back(std::move(e));
   }
@@ -71,7 +64,11 @@ ErrorShape FixtureErrors::shape(int index) const noexcept {
 }
 
 double FixtureErrors::enforced(int index) const noexcept {
-  return impl_->entries[static_cast<std::size_t>(index)].enforced;
+  return layout(index).enforced_limit.outer;
+}
+
+const FixtureLayout& FixtureErrors::layout(int index) const noexcept {
+  return impl_->entries[static_cast<std::size_t>(index)].layout;
 }
 
 bool FixtureErrors::evaluate(const Eigen::Ref<const VectorX>& q,

@@ -223,6 +223,8 @@ Vector3 read_vector3(const Json& j, const ParamInfo& info) {
 }
 
 std::vector<double> read_vector(const Json& j, const ParamInfo& info) {
+  // A bare number is a list of one (`"max_joint_step": 0.05`: one value for every joint).
+  if (j.is_number()) return {element(j, info, info.name, "number")};
   check_array(j, info);
   std::vector<double> v(j.size());
   for (std::size_t k = 0; k < j.size(); ++k) {

@@ -103,8 +103,10 @@ double circumradius(const std::vector<Vector3>& normals) {
         m.row(2) = normals[c];
         if (std::abs(m.determinant()) < 1e-12) continue;
         const Vector3 vertex = m.inverse() * Vector3::Ones();
+        if (vertex.norm() <= farthest) continue;  // cannot raise the maximum
         bool feasible = true;
-        for (const Vector3& normal : normals) feasible = feasible && normal.dot(vertex) <= 1 + 1e-9;
+        for (std::size_t k = 0; k < n && feasible; ++k)
+          feasible = normals[k].dot(vertex) <= 1 + 1e-9;
         if (feasible) {
           farthest = std::max(farthest, vertex.norm());
           any = true;

@@ -16,6 +16,8 @@ int error_dimension(ErrorShape shape) noexcept {
   return 0;
 }
 
+const char* to_string(RegionUnit unit) noexcept { return unit == RegionUnit::angle ? "rad" : "m"; }
+
 const char* to_string(ErrorShape shape) noexcept {
   switch (shape) {
     case ErrorShape::none:

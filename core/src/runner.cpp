@@ -354,6 +354,8 @@ struct Runner::Impl {
   int joint_limit_violations = 0;
   int hard_violations = 0;
   double worst_violation = 0.0;
+  int first_failure_cycle = -1;
+  CycleResult first_failure;
 
   // Column indices.
   int c_time = 0, c_q = 0, c_wrench = 0, c_frames = 0, c_desired = 0, c_actual = 0;
@@ -431,8 +433,8 @@ double Runner::Impl::record_errors(const VectorX& at) noexcept {
     s.max_error = std::max(s.max_error, e);
     s.max_excess = std::max(s.max_excess, e - s.enforced);
     if (e > s.preferred + tol) ++s.cycles_beyond_preferred;
-    if (e > s.limit + tol) ++s.cycles_beyond_limit;
-    if (e > s.enforced + tol) {
+    if (e > s.limit + s.tolerance) ++s.cycles_beyond_limit;
+    if (e > s.enforced + s.tolerance) {
       ++s.cycles_beyond_enforced;
       worst = std::max(worst, e - s.enforced);
     }
@@ -494,10 +496,13 @@ Runner::Runner(const Assembly& assembly, const PluginRegistry& registry, double 
     summary.soft = f.constraint.soft();
     summary.preferred = f.constraint.preferred;
     summary.limit = std::max(f.constraint.limit, f.constraint.preferred);
-    summary.enforced = s.evaluator->enforced(static_cast<int>(i));
-    const ErrorShape shape = s.evaluator->shape(static_cast<int>(i));
-    if (f.constraint.form == "linear") {
-      summary.hyperplanes = shape == ErrorShape::halfspace ? 1 : f.constraint.hyperplanes;
+    const FixtureLayout& layout = s.evaluator->layout(static_cast<int>(i));
+    summary.enforced = layout.enforced_limit.outer;
+    summary.enforced_inner = layout.enforced_limit.inner;
+    summary.tolerance = std::max(s.scenario.tolerance, layout.tolerance);
+    if (layout.linear()) {
+      summary.hyperplanes = layout.rows;
+      if (layout.shape != ErrorShape::halfspace) summary.polytope = to_string(layout.fit);
     }
     s.fixtures.push_back(summary);
   }
@@ -531,6 +536,7 @@ const Trace& Runner::run(const std::function<void(const RunProgress&)>& progress
   }
   s.hard_violations = s.joint_limit_violations = 0;
   s.worst_violation = 0.0;
+  s.first_failure_cycle = -1;
   controller.reset();
   s.q = controller.initial_configuration();
 
@@ -596,6 +602,10 @@ const Trace& Runner::run(const std::function<void(const RunProgress&)>& progress
 
     report.worst_solve_us = std::max(report.worst_solve_us, result.solve.solve_time_us);
     if (!ok) ++report.failures;
+    if (!ok && s.first_failure_cycle < 0) {
+      s.first_failure_cycle = k;
+      s.first_failure = result;
+    }
     if (progress && (k & 63) == 63) {
       const auto now = Clock::now();
       if (std::chrono::duration<double>(now - last_report).count() >= progress_interval_s) {
@@ -649,6 +659,16 @@ RunSummary Runner::summary() const {
   r.worst_violation = s.worst_violation;
   r.joint_limit_violations = s.joint_limit_violations;
   r.fixtures = s.fixtures;
+  r.first_failure_cycle = s.first_failure_cycle;
+  if (s.first_failure_cycle >= 0) {
+    r.first_failure_status = s.first_failure.status;
+    r.first_failure_reason = s.first_failure.reason;
+    r.first_failure_violation = s.first_failure.violation;
+    const int c = s.first_failure.culprit;
+    if (c >= 0 && c < static_cast<int>(s.assembly.fixtures.size())) {
+      r.first_failure_culprit = s.assembly.fixtures[static_cast<std::size_t>(c)].name;
+    }
+  }
   return r;
 }
 
@@ -660,11 +680,16 @@ Json RunSummary::to_json() const {
   }
   Json fx = Json::array();
   for (const FixtureSummary& f : fixtures) {
-    Json regions = {{"preferred", f.preferred}, {"limit", f.limit}, {"enforced", f.enforced}};
+    Json regions = {{"preferred", f.preferred},
+                    {"limit", f.limit},
+                    {"enforced", f.enforced},
+                    {"enforced_inner", f.enforced_inner}};
     fx.push_back({{"name", f.name},
                   {"primitive", f.primitive},
                   {"form", f.form},
                   {"hyperplanes", f.hyperplanes},
+                  {"polytope", f.polytope},
+                  {"tolerance", f.tolerance},
                   {"soft", f.soft},
                   {"regions", regions},
                   {"max_error", f.max_error},
@@ -673,10 +698,20 @@ Json RunSummary::to_json() const {
                   {"cycles_beyond_limit", f.cycles_beyond_limit},
                   {"cycles_beyond_enforced", f.cycles_beyond_enforced}});
   }
+  Json first_failure = nullptr;
+  if (first_failure_cycle >= 0) {
+    first_failure = {
+        {"cycle", first_failure_cycle},
+        {"status", to_string(first_failure_status)},
+        {"reason", first_failure_reason},
+        {"culprit", first_failure_culprit.empty() ? Json(nullptr) : Json(first_failure_culprit)},
+        {"violation", first_failure_violation}};
+  }
   return {{"cycles", cycles},
           {"simulated_time_s", simulated_time},
           {"failures", failures},
           {"status", status},
+          {"first_failure", first_failure},
           {"hard_violations", hard_violations},
           {"worst_violation", worst_violation},
           {"joint_limit_violations", joint_limit_violations},

@@ -15,6 +15,7 @@ using vfkit::ErrorValue;
 using vfkit::FrameState;
 using vfkit::Matrix3;
 using vfkit::ObjectiveBlock;
+using vfkit::RegionUnit;
 using vfkit::UserCommand;
 using vfkit::Vector3;
 using vfkit::Vector6;
@@ -46,9 +47,15 @@ struct MaintainDirectionParams {
 class MaintainDirection final : public vfkit::Primitive {
  public:
   explicit MaintainDirection(const MaintainDirectionParams& params)
-      : params_(params), l_r_(params.direction.normalized()), skew_l_r_(vfkit::skew(l_r_)) {}
+      : params_(params),
+        l_r_(params.direction.normalized()),
+        skew_l_r_(vfkit::skew(l_r_)),
+        plane_(vfkit::basis_with_z(l_r_).leftCols<2>()) {}
 
-  ErrorShape shape() const noexcept override { return ErrorShape::sphere; }
+  // l' x l_r is normal to l_r: the error lives in that plane, so its region is a disc there
+  // (a polygon in the linear form), not a ball.
+  ErrorShape shape() const noexcept override { return ErrorShape::polygon; }
+  RegionUnit region_unit() const noexcept override { return RegionUnit::angle; }
   int objective_rows() const noexcept override { return 3; }
 
   bool update(const FrameState& frame, const UserCommand& user) noexcept override {
@@ -67,13 +74,14 @@ class MaintainDirection final : public vfkit::Primitive {
     block.target = target_;
   }
 
-  // e(dx) = l' x l_r with l' = l_t + dw x l_t. Since l' x l_r = -[l_r]x l' and
-  // dl'/ddw = -[l_t]x, de/ddw = [l_r]x [l_t]x (constant: e is affine in dw).
+  // e(dx) = P' (l' x l_r) with l' = l_t + dw x l_t and P = [a b] an orthonormal basis of the
+  // plane normal to l_r (l' x l_r lies in it, so |e| = |l' x l_r|). Since l' x l_r = -[l_r]x l'
+  // and dl'/ddw = -[l_t]x, de/ddw = P' [l_r]x [l_t]x (constant: e is affine in dw).
   void error(const Vector6& dx, ErrorValue& value) const noexcept override {
     const Vector3 l = vfkit::linearised_direction(l_t_, dx.tail<3>());
-    value.e = l.cross(l_r_);
-    value.de_ddx.leftCols<3>().setZero();
-    value.de_ddx.rightCols<3>() = skew_l_r_ * skew_l_t_;
+    value.e << plane_.transpose() * l.cross(l_r_), 0.0;
+    value.de_ddx.setZero();
+    value.de_ddx.block<2, 3>(0, 3) = plane_.transpose() * skew_l_r_ * skew_l_t_;
   }
 
  private:
@@ -90,6 +98,7 @@ class MaintainDirection final : public vfkit::Primitive {
   MaintainDirectionParams params_;
   Vector3 l_r_;
   Matrix3 skew_l_r_;
+  Eigen::Matrix<double, 3, 2> plane_;  // a, b: orthonormal, normal to l_r
   Vector3 l_t_ = Vector3::UnitZ();
   Matrix3 skew_l_t_ = Matrix3::Zero();
   Vector3 target_ = Vector3::Zero();  // desired rotation increment (rad)

@@ -26,9 +26,9 @@ class MaintainDirectionTest : public ::testing::Test {
   vfkit::PluginRegistry registry_;
 };
 
-TEST_F(MaintainDirectionTest, LoadsAsSphereWithThreeRows) {
+TEST_F(MaintainDirectionTest, LoadsAsPolygonWithThreeRows) {
   auto p = make({{"direction", {0.0, 0.0, 2.0}}});
-  EXPECT_EQ(p->shape(), ErrorShape::sphere);
+  EXPECT_EQ(p->shape(), ErrorShape::polygon);  // the error lies in the plane normal to l_r
   EXPECT_EQ(p->objective_rows(), 3);
 }
 
@@ -43,8 +43,9 @@ TEST_F(MaintainDirectionTest, NominalErrorIsSineOfAngle) {
     EXPECT_NEAR(p->nominal_error(), std::sin(angle), 1e-12);
     ErrorValue value;
     p->error(Vector6::Zero(), value);
-    EXPECT_NEAR(value.e.dot(l_r), 0.0, 1e-15);                  // normal to l_r
-    EXPECT_NEAR(value.e.dot(frame.R_base.col(2)), 0.0, 1e-15);  // and to l_t
+    // The plane coordinates of l_t x l_r: the same length, the third entry unused.
+    EXPECT_NEAR(value.e.head<2>().norm(), frame.R_base.col(2).cross(l_r).norm(), 1e-15);
+    EXPECT_EQ(value.e[2], 0.0);
   }
 }
 
@@ -84,8 +85,9 @@ TEST_F(MaintainDirectionTest, ExactGradientIsMinusTableTwoNearAlignment) {
   ASSERT_TRUE(p->update(frame, {}));
   ErrorValue value;
   p->error(Vector6::Zero(), value);
-  const Vector3 exact = (value.e.transpose() * value.de_ddx.rightCols<3>()).transpose();
-  const Vector3 table_two = value.e;
+  const Vector3 exact =
+      (value.e.head<2>().transpose() * value.de_ddx.block<2, 3>(0, 3)).transpose();
+  const Vector3 table_two = frame.R_base.col(2).cross(l_r);  // Table I's delta_r
   EXPECT_LT((exact + table_two).norm(), 0.02 * table_two.norm());
   EXPECT_GT((exact - table_two).norm(), 1.9 * table_two.norm());
 }

@@ -46,6 +46,11 @@ class Port final : public vfkit::Primitive {
   explicit Port(const PortParams& params) : params_(params) {}
 
   ErrorShape shape() const noexcept override { return ErrorShape::polygon; }
+  // The error is the port's offset from the whole shaft line: a frame clamped to a segment
+  // would constrain a point the error does not see.
+  vfkit::FrameRequirement frame_requirement() const noexcept override {
+    return {.closest_point = true, .target = params_.port, .allows_segment = false};
+  }
   int objective_rows() const noexcept override { return 2; }
 
   bool update(const FrameState& frame, const UserCommand&) noexcept override {

@@ -16,6 +16,7 @@ using vfkit::ErrorValue;
 using vfkit::FrameState;
 using vfkit::Matrix3;
 using vfkit::ObjectiveBlock;
+using vfkit::RegionUnit;
 using vfkit::UserCommand;
 using vfkit::Vector3;
 using vfkit::Vector6;
@@ -54,6 +55,7 @@ class RotateAroundLine final : public vfkit::Primitive {
       : params_(params), R_line_base_(vfkit::basis_with_z(params.direction.normalized())) {}
 
   ErrorShape shape() const noexcept override { return ErrorShape::polygon; }
+  RegionUnit region_unit() const noexcept override { return RegionUnit::angle; }
   int objective_rows() const noexcept override { return 3; }
 
   bool update(const FrameState& frame, const UserCommand& user) noexcept override {

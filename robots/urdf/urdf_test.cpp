@@ -20,6 +20,7 @@
 #include <kdl/chainjnttojacsolver.hpp>
 
 #include "allocation_counter.h"
+#include "kdl_chain.h"
 #include "robot_checks.h"
 #include "vfkit/errors.h"
 #include "vfkit/plugin_registry.h"
@@ -40,6 +41,7 @@ struct ChainSpec {
 const std::map<std::string, std::vector<ChainSpec>> kChains = {
     {"panda.urdf", {{"panda_link0", "panda_link8", 7}, {"panda_link0", "panda_hand_tcp", 7}}},
     {"iiwa14.urdf", {{"iiwa_link_0", "iiwa_link_ee", 7}}},
+    {"ur5e.urdf", {{"base_link", "tool0", 6}}},
     {"ur5.urdf", {{"base_link", "tool0", 6}}},
     {"dvrk_psm.urdf", {{"PSM1_base_link", "PSM1_tool_tip_link", 6}}},
     {"planar_2link.urdf", {{"base", "tip", 2}}},
@@ -60,34 +62,14 @@ std::string error_of(const vfkit::PluginRegistry& registry, const Json& params) 
   return "(no error)";
 }
 
-KDL::Frame to_kdl(const urdf::Pose& pose) {
-  return KDL::Frame(
-      KDL::Rotation::Quaternion(pose.rotation.x, pose.rotation.y, pose.rotation.z, pose.rotation.w),
-      KDL::Vector(pose.position.x, pose.position.y, pose.position.z));
-}
-
-// The KDL chain from `base` to `tip`, one segment per URDF joint, as kdl_parser builds it.
+// The KDL chain from `base` to `tip` (tests/support/kdl_chain.h).
 KDL::Chain kdl_chain(const fs::path& file, const std::string& base, const std::string& tip) {
-  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDFFile(file.string());
-  EXPECT_TRUE(model) << file;
-  std::vector<urdf::LinkConstSharedPtr> links;
-  for (urdf::LinkConstSharedPtr l = model->getLink(tip); l->name != base; l = l->getParent()) {
-    links.push_back(l);
+  try {
+    return vfkit::testing::kdl_chain(file, base, tip);
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << e.what();
+    return KDL::Chain();
   }
-  KDL::Chain chain;
-  for (auto it = links.rbegin(); it != links.rend(); ++it) {
-    const urdf::JointConstSharedPtr& j = (*it)->parent_joint;
-    const KDL::Frame F = to_kdl(j->parent_to_joint_origin_transform);
-    const KDL::Vector axis(j->axis.x, j->axis.y, j->axis.z);
-    KDL::Joint joint(j->name, KDL::Joint::None);
-    if (j->type == urdf::Joint::REVOLUTE || j->type == urdf::Joint::CONTINUOUS) {
-      joint = KDL::Joint(j->name, F.p, F.M * axis, KDL::Joint::RotAxis);
-    } else if (j->type == urdf::Joint::PRISMATIC) {
-      joint = KDL::Joint(j->name, F.p, F.M * axis, KDL::Joint::TransAxis);
-    }
-    chain.addSegment(KDL::Segment((*it)->name, joint, F));
-  }
-  return chain;
 }
 
 TEST(Urdf, EveryRobotDescriptionHasAChainUnderTest) {
@@ -224,7 +206,7 @@ TEST(Urdf, ResolvesARelativeFileAgainstTheJsonFolder) {
   EXPECT_EQ(robot->dof(), 2);
   // Without base_link the chain starts at the URDF's root link.
   auto from_root = registry.create_robot(
-      "urdf", {{"file", (kUrdfDir / "ur5.urdf").string()}, {"tip_link", "tool0"}}, {});
+      "urdf", {{"file", (kUrdfDir / "ur5e.urdf").string()}, {"tip_link", "tool0"}}, {});
   EXPECT_EQ(from_root->link_names().front(), "world");
   EXPECT_EQ(from_root->dof(), 6);
 }

@@ -23,7 +23,7 @@ namespace {
 
 struct SqpParams {
   int max_iterations = 100;
-  int max_passes = 3;
+  int max_passes = 5;
   double max_time = 1e-3;
   std::string time_cap_clock = "cpu";
   double tolerance = 1e-10;

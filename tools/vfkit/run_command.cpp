@@ -77,6 +77,20 @@ int run(const Args& args) {
                  summary.cycles, summary.failures, summary.hard_violations,
                  summary.solve_time_median_us, summary.solve_time_p99_us, summary.solve_time_max_us,
                  out.string().c_str());
+    if (summary.first_failure_cycle >= 0) {
+      std::string counts;
+      for (std::size_t k = 0; k < summary.status_counts.size(); ++k) {
+        if (summary.status_counts[k] == 0) continue;
+        counts += (counts.empty() ? "" : ", ") + std::to_string(summary.status_counts[k]) + " " +
+                  to_string(static_cast<CycleStatus>(k));
+      }
+      std::fprintf(stderr, "  cycles by status: %s\n", counts.c_str());
+      std::fprintf(stderr, "  first failure: cycle %d, %s%s%s: %s (violation %.3g)\n",
+                   summary.first_failure_cycle, to_string(summary.first_failure_status),
+                   summary.first_failure_culprit.empty() ? "" : ", fixture ",
+                   summary.first_failure_culprit.c_str(), summary.first_failure_reason.c_str(),
+                   summary.first_failure_violation);
+    }
   }
   return summary.failures == 0 && summary.hard_violations == 0 ? kExitOk : kExitFailure;
 }

@@ -44,6 +44,7 @@ int run(const Args& args) {
     fixtures.push_back({{"name", controller.assembly().fixtures[i].name},
                         {"nominal_error", r.nominal_error},
                         {"error_after", r.error_after},
+                        {"true_error", r.true_error},
                         {"constraint", r.constraint},
                         {"slack", r.slack},
                         {"objective", r.objective},
@@ -60,6 +61,9 @@ int run(const Args& args) {
       {"dq", to_json(dq)},
       {"slack", to_json(x.tail(problem.shape.n_slack))},
       {"objective", result.objective},
+      {"violation", result.violation},
+      {"corrections", result.corrections},
+      {"step_scale", result.step_scale},
       {"solve_time_us", result.solve.solve_time_us},
       {"solver",
        {{"status", to_string(result.solve.status)},
@@ -83,8 +87,11 @@ const bool registered = register_command({
     "Builds the controller of fixture assembly FILE and runs one cycle (Steps 1-4 of the\n"
     "paper) at the assembly's q0 (or --q), with the user's wrench --input in the input frame\n"
     "(N, N m; default zero). Prints JSON: status, reason, dq, slack, objective,\n"
-    "solve_time_us, solver {status, iterations, kkt_residual}, and per fixture its nominal\n"
-    "error, error after dq, constraint value (<= 0 holds), slack and objective terms.\n"
+    "violation, corrections and step_scale (the true-kinematics check: re-solves made and the\n"
+    "fraction of the step commanded), solve_time_us, solver {status, iterations,\n"
+    "kkt_residual}, and per fixture its nominal error at q (also when the cycle fails), error\n"
+    "after dq on the linearised state and on the true kinematics (true_error), constraint\n"
+    "value (<= 0 holds), slack and objective terms.\n"
     "--dump-qp writes the cycle's QP in the dump format of `vfkit qp solve`.\n"
     "Exit status: 0 if the cycle succeeded, 1 if it held still, 2 for bad input.\n\n"
     "example: vfkit step configs/port_and_path.json --input 0,1,0,0,0,0\n",

@@ -56,6 +56,12 @@ struct ConstraintSpec {
   double preferred = 0.0;  ///< radius of the preferred region (no resistance), region units
   double limit = -1.0;  ///< radius of the forbidden boundary; < preferred in the file = preferred
   double slack_weight = 0.0;  ///< w_s; required (> 0) when limit > preferred
+  /// Linear form: "inscribed" (the polytope inside the region) or "circumscribed" (around it,
+  /// the paper's Figure 3). fixture_layout.h says what each enforces.
+  std::string polytope = "inscribed";
+  /// How far the true error at q + dq may pass the limit (region units); 0: the default of the
+  /// primitive's unit (1e-6 m, 1e-4 rad).
+  double tolerance = 0.0;
   /// True if the fixture has a band (limit > preferred) paid for with slack.
   bool soft() const noexcept { return limit > preferred; }
   /// The keys of this entry with units, ranges and defaults (docs/fixture-format.md).

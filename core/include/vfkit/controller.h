@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "vfkit/assembly.h"
+#include "vfkit/fixture_layout.h"
 #include "vfkit/plugin_registry.h"
 #include "vfkit/problem.h"
 #include "vfkit/solver.h"
@@ -32,11 +33,13 @@ const char* to_string(CycleStatus status) noexcept;
 struct FixtureReport {
   double nominal_error = 0.0;  ///< Table I's nominal error at q (region units)
   double error_after = 0.0;    ///< ||e|| (or e) on the linearised state after dq
-  /// error_after minus the limit: the exact region (ball or half-space), not the posed one.
-  /// <= 0 holds in the nonlinear form; the linear form guarantees its polytope, whose corners
-  /// reach past the ball (x1.08 at N = 16 faces of a polygon), so an ok cycle can show > 0.
+  /// error_after minus the limit as written. <= 0 on an ok cycle, but for a linear fixture
+  /// with `polytope: circumscribed`, whose corners reach past the limit.
   double constraint = 0.0;
-  double slack = 0.0;       ///< largest slack used (region units, squared for nonlinear)
+  /// ||e|| (or e) on the robot's true kinematics at q + dq: at most the enforced limit plus
+  /// the fixture's tolerance on an ok cycle (docs/safety.md). 0 if unconstrained.
+  double true_error = 0.0;
+  double slack = 0.0;       ///< largest slack used (region units, both forms)
   double objective = 0.0;   ///< w_i ||rows dx - target||^2 after dq
   double slack_cost = 0.0;  ///< w_s^2 ||s||^2
 };
@@ -49,6 +52,11 @@ struct CycleResult {
   const char* reason = "";  ///< static text saying why (never allocated)
   double objective = 0.0;   ///< objective of (4) at the commanded dq
   double violation = 0.0;   ///< worst hard-constraint/bound violation of the solver's dq
+  /// Re-solves made because the true kinematics at q + dq passed a forbidden boundary.
+  int corrections = 0;
+  /// The fraction of the solved step that was commanded (1: all of it; < 1: shortened so that
+  /// every forbidden boundary holds on the true kinematics).
+  double step_scale = 1.0;
 };
 
 /// The controller of one fixture assembly. Built once (loads plugins, sizes everything, may
@@ -74,6 +82,10 @@ class Controller {
   const Assembly& assembly() const noexcept;
   /// The initial configuration: the assembly's q0 (zeros if absent) within the joint limits.
   const VectorX& initial_configuration() const noexcept;
+  /// Throws InputError (path `robot.q0`, with the file) if a constrained fixture's true error
+  /// at the initial configuration is beyond its forbidden boundary (the enforced limit plus
+  /// the fixture's tolerance): every cycle from there would hold or fail. Not real-time.
+  void check_initial_configuration();
   /// The problem of the last cycle (valid after step()).
   const Problem& problem() const noexcept;
   /// The solution x = [dq; s] of the last cycle.
@@ -84,6 +96,8 @@ class Controller {
   const FrameState& frame_state(int index) const noexcept;
   /// Index of the task frame `name`. Throws InputError for an unknown name.
   int frame_index(const std::string& name) const;
+  /// The layout of fixture `index` (assembly order): its rows, levels and enforced region.
+  const FixtureLayout& fixture_layout(int index) const noexcept;
   /// The solver, to benchmark or reset it.
   Solver& solver() noexcept;
   /// Forgets the warm start (the next cycle solves cold).

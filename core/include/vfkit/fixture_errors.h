@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "vfkit/assembly.h"
+#include "vfkit/fixture_layout.h"
 #include "vfkit/plugin_registry.h"
 #include "vfkit/primitive.h"
 #include "vfkit/task_frame.h"
@@ -37,11 +38,12 @@ class FixtureErrors {
   bool constrained(int index) const noexcept;
   /// The error shape of a constrained fixture's primitive (ErrorShape::none if unconstrained).
   ErrorShape shape(int index) const noexcept;
-  /// The boundary the fixture's constraint enforces on the true error (region units): the
-  /// limit (the larger of `limit` and `preferred`), times the circumradius of the linear
-  /// form's polytope for a region (its vertices reach that far); the limit itself for the
-  /// nonlinear form and for a half-space. 0 for an unconstrained fixture.
+  /// The farthest the fixture's constraint lets the error go (region units): the outer radius
+  /// of the enforced limit (fixture_layout.h), the limit itself but for a circumscribed
+  /// polytope. 0 for an unconstrained fixture.
   double enforced(int index) const noexcept;
+  /// The layout of fixture `index` (form none if unconstrained).
+  const FixtureLayout& layout(int index) const noexcept;
 
   /// Writes the error of each fixture at q into `errors` (size(); NaN where the fixture is
   /// unconstrained or its primitive cannot compute its geometry). Returns false, with every

@@ -31,6 +31,12 @@ enum class ErrorShape {
   polygon,    ///< 2-vector error, circle approximated by an N-gon
   sphere,     ///< 3-vector error, ball approximated by an N-face polyhedron
 };
+/// The unit of a primitive's error and of its fixture's regions: a length (m), or an angle
+/// (rad, or the sine of an angle, dimensionless and equal to the angle to first order).
+enum class RegionUnit { length, angle };
+/// "m" or "rad".
+const char* to_string(RegionUnit unit) noexcept;
+
 /// Length of the error vector of `shape` (0, 1, 2, 3).
 int error_dimension(ErrorShape shape) noexcept;
 /// "none", "halfspace", "polygon" or "sphere".
@@ -59,6 +65,16 @@ struct ErrorValue {
   Eigen::Matrix<double, 3, 6> de_ddx = Eigen::Matrix<double, 3, 6>::Zero();
 };
 
+/// What a primitive needs of its task frame, checked when the fixture is built: a primitive
+/// defined through a `closest_point` frame (port: the shaft point nearest the port) names the
+/// target that frame must have, so the two cannot disagree, and whether the frame may clamp
+/// its point to a `segment`.
+struct FrameRequirement {
+  bool closest_point = false;        ///< the frame must be a closest_point frame ...
+  Vector3 target = Vector3::Zero();  ///< ... whose target is this point (base frame, m)
+  bool allows_segment = true;        ///< false: the frame may not have a segment
+};
+
 /// A task primitive.
 ///
 /// The factory (the plugin macro) constructs it from its parameter struct and may throw
@@ -69,6 +85,11 @@ class Primitive {
 
   /// Shape of the tolerance region; fixed for the object's lifetime.
   virtual ErrorShape shape() const noexcept = 0;
+  /// What the primitive needs of its frame (default: nothing); fixed for the object's
+  /// lifetime.
+  virtual FrameRequirement frame_requirement() const noexcept { return {}; }
+  /// Unit of the error and the regions; fixed for the object's lifetime (default: length).
+  virtual RegionUnit region_unit() const noexcept { return RegionUnit::length; }
   /// Number of objective rows; fixed for the object's lifetime (may be 0).
   virtual int objective_rows() const noexcept = 0;
 

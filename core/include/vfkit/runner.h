@@ -117,10 +117,15 @@ struct FixtureSummary {
   std::string form;     ///< linear or nonlinear
   int hyperplanes = 0;  ///< linear form: N
   bool soft = false;
-  double preferred = 0.0;   ///< radius of the preferred region (region units)
-  double limit = 0.0;       ///< radius of the forbidden boundary
-  double enforced = 0.0;    ///< the boundary the form enforces: limit (nonlinear, half-space)
-                            ///< or the circumscribing polytope's circumradius (linear)
+  double preferred = 0.0;       ///< radius of the preferred region (region units)
+  double limit = 0.0;           ///< radius of the forbidden boundary
+  double enforced = 0.0;        ///< the farthest the enforced region reaches (its outer radius):
+                                ///< the limit, but for a circumscribed polytope (fixture_layout.h)
+  double enforced_inner = 0.0;  ///< the radius of the ball inside the enforced region
+  std::string polytope;         ///< linear form: inscribed or circumscribed
+  /// Excess over `enforced` still counted as respected: the larger of the scenario's
+  /// tolerance and the fixture's own (region units).
+  double tolerance = 0.0;
   double max_error = 0.0;   ///< largest true error over the run (region units)
   double max_excess = 0.0;  ///< largest true error minus `enforced` (<= tolerance: respected)
   int cycles_beyond_preferred = 0;
@@ -142,6 +147,13 @@ struct RunSummary {
   double solve_time_mean_us = 0.0;
   int max_iterations = 0;
   std::vector<int> status_counts;  ///< indexed by CycleStatus
+  /// The first cycle whose status was not ok (-1 if none), with its status, reason and the
+  /// fixture it named (empty if none).
+  int first_failure_cycle = -1;
+  CycleStatus first_failure_status = CycleStatus::ok;
+  std::string first_failure_reason;
+  std::string first_failure_culprit;
+  double first_failure_violation = 0.0;  ///< its CycleResult::violation (m or rad)
   std::vector<FixtureSummary> fixtures;
   Json to_json() const;
 };

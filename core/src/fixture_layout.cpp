@@ -1,0 +1,73 @@
+#include "vfkit/fixture_layout.h"
+
+#include "vfkit/errors.h"
+#include "vfkit/polytope.h"
+
+namespace vfkit {
+
+ConstraintForm constraint_form(const std::string& form) noexcept {
+  if (form == "linear") return ConstraintForm::linear;
+  if (form == "nonlinear") return ConstraintForm::nonlinear;
+  return ConstraintForm::none;
+}
+
+const char* to_string(PolytopeFit fit) noexcept {
+  return fit == PolytopeFit::inscribed ? "inscribed" : "circumscribed";
+}
+
+FixtureLayout make_fixture_layout(const ConstraintSpec& spec, ErrorShape shape, RegionUnit unit) {
+  FixtureLayout f;
+  f.form = constraint_form(spec.form);
+  f.shape = shape;
+  f.unit = unit;
+  f.dim = error_dimension(shape);
+  f.preferred = spec.preferred;
+  f.limit = std::max(spec.limit, spec.preferred);
+  f.tolerance = spec.tolerance > 0.0        ? spec.tolerance
+                : unit == RegionUnit::angle ? kDefaultAngleTolerance
+                                            : kDefaultLengthTolerance;
+  if (!f.constrained()) return f;
+  if (shape == ErrorShape::none) {
+    throw InputError("", "has no constraint (objective only); remove the constraint entry");
+  }
+  f.soft = spec.soft();
+  f.fit = spec.polytope == "circumscribed" ? PolytopeFit::circumscribed : PolytopeFit::inscribed;
+  if (f.linear() && shape != ErrorShape::halfspace) {
+    const int n = spec.hyperplanes;
+    try {
+      if (shape == ErrorShape::polygon) {
+        const auto normals = polygon_normals(n);
+        f.normals.setZero(n, 3);
+        for (int k = 0; k < n; ++k)
+          f.normals.row(k).head<2>() = normals[static_cast<std::size_t>(k)];
+        f.circumradius = circumradius(normals);
+      } else {
+        const auto normals = sphere_normals(n);
+        f.normals.setZero(n, 3);
+        for (int k = 0; k < n; ++k) f.normals.row(k) = normals[static_cast<std::size_t>(k)];
+        f.circumradius = circumradius(normals);
+      }
+    } catch (const InputError& e) {
+      throw InputError("hyperplanes", e.message());
+    }
+    f.rows = n;
+    f.face_scale = f.fit == PolytopeFit::inscribed ? 1.0 / f.circumradius : 1.0;
+  } else {
+    // A half-space (either form) and the nonlinear form's ball are exact.
+    f.rows = 1;
+    if (f.linear()) {
+      f.normals.setZero(1, 3);
+      f.normals(0, 0) = 1.0;
+    }
+  }
+  f.slacks = f.soft ? f.rows : 0;
+  auto enforced = [&](double r) {
+    const double h = f.level(r);
+    return EnforcedRegion{h, h * f.circumradius};
+  };
+  f.enforced_preferred = enforced(f.preferred);
+  f.enforced_limit = enforced(f.limit);
+  return f;
+}
+
+}  // namespace vfkit
