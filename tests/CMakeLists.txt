@@ -31,7 +31,8 @@ vfkit_core_test(plugin_registry_test LINK ${CMAKE_DL_LIBS}
   DEPENDS lifetime_probe duplicate_a duplicate_b test_wrong_abi test_no_descriptor
           test_malformed_descriptor test_not_a_plugin test_unresolved_symbol
           test_static_marker test_misnamed_marker test_renamed_probe test_kind_probe glitch)
-vfkit_core_test(cli_test LINK nlohmann_json::nlohmann_json DEPENDS vfkit qp lsi sqp steady_hand follow_curve port follow_input)
+vfkit_core_test(cli_test LINK nlohmann_json::nlohmann_json
+  DEPENDS vfkit qp lsi sqp steady_hand planar_nlink follow_curve port follow_input stay_on_point)
 vfkit_core_test(controller_test LINK vfkit_test_support
   DEPENDS planar_nlink stay_on_point follow_input qp)
 vfkit_core_test(fixture_errors_test LINK vfkit_test_support
@@ -49,12 +50,12 @@ vfkit_core_test(primitives_integration_test
   DEPENDS planar_nlink qp ipopt stay_on_point maintain_direction move_along_line rotate_around_line
           stay_above_plane follow_curve port follow_input)
 
-# Soak (issue 7): over 10^6 cycles of the port-and-path scenario (label `long`).
+# Soak: over 10^6 cycles of the port-and-path scenario (label `long`).
 vfkit_core_test(soak_test LINK vfkit_test_support DEPENDS steady_hand follow_curve port follow_input qp)
 target_include_directories(soak_test PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 set_tests_properties(soak_test PROPERTIES LABELS "core;long" TIMEOUT 1200)
 
-# ---- SDK and Python bindings (issue 8) --------------------------------------------------------
+# ---- SDK and Python bindings --------------------------------------------------------------------
 set(vfkit_sdk_test_python "")
 if(VFKIT_HAVE_PYTHON)
   # The interpreter for the tests: the first of the one the module was built for and Debian's
@@ -98,10 +99,17 @@ set_tests_properties(sdk_test PROPERTIES LABELS "sdk" TIMEOUT 600 RUN_SERIAL TRU
 # ---- end of SDK and Python bindings ------------------------------------------------------------
 
 
-# ---- experiments (issue 6, `vfkit run`): the paper's findings on closed-loop traces ----------
+# ---- experiments (`vfkit run`): the paper's findings on closed-loop traces -------------------
 vfkit_core_test(run_test LINK vfkit_test_support
   DEPENDS vfkit steady_hand planar_nlink follow_curve port follow_input stay_on_point qp sqp)
 set_tests_properties(run_test PROPERTIES LABELS "experiment")
+# `vfkit run --plot` and `vfkit plot` on a fixture file with frame and fixture names of its own:
+# the figures exist and are not blank. Run with the interpreter vfkit starts for its figures.
+add_test(NAME plot_test
+         COMMAND ${VFKIT_PLOT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/plot_test.py $<TARGET_FILE:vfkit>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data/plot_other_names.json
+                 ${CMAKE_CURRENT_BINARY_DIR}/plot_test)
+set_tests_properties(plot_test PROPERTIES LABELS "experiment;cli" ENVIRONMENT "MPLBACKEND=Agg")
 # ---- end of experiments ------------------------------------------------------------------------
 if(VFKIT_BUILD_BENCHMARKS)
   add_subdirectory(bench)

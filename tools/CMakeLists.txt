@@ -1,11 +1,16 @@
 file(GLOB VFKIT_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/vfkit/*.cpp")
 add_executable(vfkit ${VFKIT_CLI_SOURCES})
 target_link_libraries(vfkit PRIVATE vfkit::core spdlog::spdlog)
-target_compile_definitions(vfkit PRIVATE VFKIT_VERSION="${PROJECT_VERSION}")
+# The interpreter `vfkit plot` and `vfkit bench --plot` start: Debian's, whose matplotlib
+# tools/install_deps.sh installs, whatever python3 comes first on PATH.
+set(VFKIT_PLOT_PYTHON "/usr/bin/python3" CACHE FILEPATH
+    "Python 3 with matplotlib that vfkit starts for its figures")
+target_compile_definitions(vfkit PRIVATE VFKIT_VERSION="${PROJECT_VERSION}"
+                                         VFKIT_PYTHON="${VFKIT_PLOT_PYTHON}")
 install(TARGETS vfkit RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # Scripts the program calls, beside it in the same relative place in build and install trees.
-foreach(script plot_bench.py)
+foreach(script plot_bench.py plot_run.py)
   configure_file(${script} ${PROJECT_BINARY_DIR}/share/vfkit/${script} COPYONLY)
   install(PROGRAMS ${script} DESTINATION ${CMAKE_INSTALL_DATADIR}/vfkit)
 endforeach()

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds, and runs the paper's experiment on the default fixture
 # assembly (configs/port_and_path.json, or the file given): the closed loop with its scripted
-# user (`vfkit run`), then the figures (tools/plot_run.py) and the summary's key numbers.
+# user (`vfkit run --plot`: the run's figures), the paper's Figure 8 for it
+# (tools/plot_run.py) and the summary's key numbers. Re-running replaces the previous run.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 "$root/tools/build.sh"
@@ -10,11 +11,10 @@ out=${VFKIT_DEMO_OUT:-$root/build/demo}
 vfkit="$root/build/bin/vfkit"
 "$vfkit" validate "$config"
 status=0
-"$vfkit" run "$config" --out "$out" || status=$?
+"$vfkit" run "$config" --out "$out" --force --plot || status=$?
 # Debian's python3 has matplotlib (python3-matplotlib, tools/install_deps.sh).
 python=/usr/bin/python3
-[ -x "$python" ] || python=python3
-"$python" "$root/tools/plot_run.py" trajectories "$out" -o "$out/trajectories.png"
+"$python" "$root/tools/plot_run.py" trajectories "$out" -o "$out/fig8_trajectories.png"
 "$python" - "$out/summary.json" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))
@@ -29,6 +29,8 @@ for f in s["fixtures"]:
     print(f"  {f['name']:>6} ({f['primitive']}, {f['form']}{', soft' if f['soft'] else ''}): "
           f"max error {f['max_error'] * 1e3:.4f} mm; preferred {r['preferred'] * 1e3:g} mm, "
           f"limit {r['limit'] * 1e3:g} mm, enforced {r['enforced'] * 1e3:.4f} mm")
-print(f"  figure: {sys.argv[1].rsplit('/', 1)[0]}/trajectories.png")
+d = sys.argv[1].rsplit('/', 1)[0]
+print(f"  figures: {d}/fig8_trajectories.png (Figure 8), {d}/trajectories.png, errors.png, "
+      "objective.png, solve_time.png")
 PY
 exit $status

@@ -202,6 +202,14 @@ std::vector<Row> bench_fixtures(const Args& args, const PluginRegistry& registry
   std::vector<Row> rows;
   for (const std::string& file : args.positional) {
     const Assembly assembly = load_assembly(file);
+    if (assembly.scenario.is_null()) {
+      throw InputError("scenario",
+                       "required key is missing: `vfkit bench` replays the cycles of the "
+                       "assembly's scenario (the simulated user: duration and force profile, "
+                       "docs/experiments.md), or QP dumps with --qp")
+          .in_file(file);
+    }
+    log_plugins(registry, assembly);
     std::cerr << "vfkit bench: recording " << file << "\n";
     const Recording rec = record(assembly, registry, max_cycles);
     std::vector<std::pair<std::string, int>> forms;
@@ -304,18 +312,9 @@ int run(const Args& args) {
   if (auto plot = args.value("plot")) {
     const std::string data = *plot + ".json";
     std::ofstream(data) << Json{{"rows", list}}.dump() << '\n';
-    // Beside the program: <prefix>/bin/vfkit -> <prefix>/share/vfkit/plot_bench.py (the
-    // build tree has the same layout).
-    const std::filesystem::path script =
-        std::filesystem::read_symlink("/proc/self/exe").parent_path().parent_path() / "share" /
-        "vfkit" / "plot_bench.py";
-    // Debian's matplotlib is installed for the system interpreter, whatever else is on PATH.
-    const char* python =
-        std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-    const std::string command =
-        std::string(python) + " \"" + script.string() + "\" \"" + data + "\" \"" + *plot + "\"";
-    if (std::system(command.c_str()) != 0) {
-      throw InputError("--plot", "the plotting script failed (needs python3-matplotlib)");
+    if (run_python_script("plot_bench.py", {data, *plot}) != 0) {
+      std::cerr << "vfkit bench: --plot: the plotting script failed\n";
+      return kExitFailure;
     }
   }
   return kExitOk;

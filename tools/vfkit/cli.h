@@ -1,6 +1,7 @@
 #pragma once
 // The `vfkit` command line: each command lives in its own file and registers itself here.
 
+#include <filesystem>
 #include <map>
 #include <optional>
 #include <set>
@@ -9,6 +10,11 @@
 
 #include <vfkit/params.h>
 #include <vfkit/types.h>
+
+namespace vfkit {
+struct Assembly;
+class PluginRegistry;
+}  // namespace vfkit
 
 namespace vfkit::cli {
 
@@ -52,5 +58,22 @@ std::vector<double> parse_numbers(const std::string& option, const std::string& 
 void print_json(const Json& j);
 
 Json to_json(const VectorX& v);
+
+/// Where `script` (a file of tools/) is beside the program: <prefix>/share/vfkit/<script>.
+std::filesystem::path script_path(const std::string& script);
+
+/// Runs `script` (script_path) with Debian's Python 3 (VFKIT_PYTHON, /usr/bin/python3 unless
+/// configured otherwise: the interpreter whose python3-matplotlib tools/install_deps.sh
+/// installs) and `args`, without a shell. Returns the script's exit status, or kExitFailure
+/// with a message on stderr when the interpreter or the script is missing.
+int run_python_script(const std::string& script, const std::vector<std::string>& args);
+
+/// `vfkit plot`: the figures of run folder `run_dir` into `out` (plot_run.py). Returns the exit
+/// status: kExitOk, kExitBadInput (not a run folder) or kExitFailure.
+int plot_run(const std::filesystem::path& run_dir, const std::filesystem::path& out);
+
+/// At debug log level: the plugin search path and the library of every plugin `assembly`
+/// uses, and its main settings.
+void log_plugins(const PluginRegistry& registry, const Assembly& assembly);
 
 }  // namespace vfkit::cli

@@ -1,10 +1,12 @@
 // vfkit run: the closed loop of a fixture assembly driven by its scenario's simulated user,
-// writing trace.csv and summary.json (docs/experiments.md).
+// writing trace.csv, summary.json and a copy of the fixture file (docs/experiments.md).
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+
+#include <spdlog/spdlog.h>
 
 #include <vfkit/runner.h>
 
@@ -12,6 +14,32 @@
 
 namespace vfkit::cli {
 namespace {
+
+// The files `vfkit run` and `vfkit plot` write into a run folder.
+constexpr const char* kRunFiles[] = {"trace.csv",        "summary.json", "assembly.json",
+                                     "trajectories.png", "errors.png",   "objective.png",
+                                     "solve_time.png"};
+
+// A run never mixes its files with another run's: an existing folder must be empty, or
+// --force given (the files of a previous run are then removed first).
+void prepare_output(const std::filesystem::path& out, bool force) {
+  std::error_code ec;
+  if (std::filesystem::exists(out, ec)) {
+    if (!std::filesystem::is_directory(out, ec)) {
+      throw InputError("--out", "'" + out.string() + "' exists and is not a folder");
+    }
+    if (!std::filesystem::is_empty(out, ec)) {
+      if (!force) {
+        throw InputError("--out", "'" + out.string() +
+                                      "' exists and is not empty; give another folder, or "
+                                      "--force to replace the run in it");
+      }
+      for (const char* name : kRunFiles) std::filesystem::remove(out / name, ec);
+    }
+  }
+  std::filesystem::create_directories(out, ec);
+  if (ec) throw InputError("--out", "cannot create '" + out.string() + "': " + ec.message());
+}
 
 int run(const Args& args) {
   if (args.positional.size() != 1) usage_error("run", "expected exactly one FILE");
@@ -29,10 +57,10 @@ int run(const Args& args) {
   const bool quiet = args.has("quiet");
 
   PluginRegistry registry;
-  Runner runner(load_assembly(file), registry, duration);
-  std::error_code ec;
-  std::filesystem::create_directories(out, ec);
-  if (ec) throw InputError("--out", "cannot create '" + out.string() + "': " + ec.message());
+  const Assembly assembly = load_assembly(file);
+  Runner runner(assembly, registry, duration);
+  log_plugins(registry, assembly);
+  prepare_output(out, args.has("force"));
 
   if (!quiet) {
     std::fprintf(stderr, "vfkit run: %s, %d cycles (%.3f s at %.4g s), profile %s\n",
@@ -50,6 +78,15 @@ int run(const Args& args) {
 
   const std::filesystem::path trace_file = out / "trace.csv";
   const std::filesystem::path summary_file = out / "summary.json";
+  // The fixture file as it was read: `vfkit plot` labels the figures from it. Relative paths
+  // in it (robot files, force samples) resolve against the original's folder, `assembly`.
+  const std::filesystem::path assembly_file = out / "assembly.json";
+  std::error_code ec;
+  std::filesystem::copy_file(file, assembly_file, std::filesystem::copy_options::overwrite_existing,
+                             ec);
+  if (ec) {
+    throw InputError("--out", "cannot write '" + assembly_file.string() + "': " + ec.message());
+  }
   {
     std::ofstream csv(trace_file);
     if (!csv) throw InputError("--out", "cannot write '" + trace_file.string() + "'");
@@ -64,7 +101,9 @@ int run(const Args& args) {
                    {"tolerance", runner.scenario().tolerance}};
   j["period_s"] = runner.controller().assembly().period;
   j["solver"] = runner.controller().assembly().solver.plugin;
-  j["files"] = {{"trace", trace_file.string()}, {"summary", summary_file.string()}};
+  j["files"] = {{"trace", trace_file.string()},
+                {"summary", summary_file.string()},
+                {"assembly", assembly_file.string()}};
   {
     std::ofstream js(summary_file);
     if (!js) throw InputError("--out", "cannot write '" + summary_file.string() + "'");
@@ -78,27 +117,36 @@ int run(const Args& args) {
                  summary.solve_time_median_us, summary.solve_time_p99_us, summary.solve_time_max_us,
                  out.string().c_str());
   }
-  return summary.failures == 0 && summary.hard_violations == 0 ? kExitOk : kExitFailure;
+  spdlog::debug("wrote {}, {} and {}", trace_file.string(), summary_file.string(),
+                assembly_file.string());
+  const int status = summary.failures == 0 && summary.hard_violations == 0 ? kExitOk : kExitFailure;
+  if (args.has("plot")) {
+    const int plotted = plot_run(out, out);
+    if (plotted != kExitOk) return plotted;
+  }
+  return status;
 }
 
 const bool registered = register_command({
     "run",
     "close the loop on a simulated user (the assembly's scenario); write trace and summary",
-    "usage: vfkit run FILE [--out DIR] [--duration S] [--quiet]\n\n"
+    "usage: vfkit run FILE [--out DIR] [--force] [--duration S] [--plot] [--quiet]\n\n"
     "Simulates fixture assembly FILE in closed loop: each cycle the controller computes dq\n"
     "from q and the scenario's user wrench (in the input frame), and q <- q + dq exactly (a\n"
     "kinematic robot, no dynamics). The true error of every constrained fixture is measured\n"
     "on the robot's forward kinematics after each step.\n\n"
-    "Writes DIR/trace.csv (one row per cycle; columns in docs/experiments.md) and\n"
+    "Writes DIR/trace.csv (one row per cycle; columns in docs/experiments.md),\n"
     "DIR/summary.json (cycles, failures, hard_violations, solve_time_us median/p99/max,\n"
-    "per fixture max_error and regions, files). DIR defaults to <FILE stem>_run.\n"
-    "--duration overrides the scenario's duration (s). Progress goes to stderr unless\n"
-    "--quiet. Figures: python3 tools/plot_run.py DIR.\n"
+    "per fixture max_error and regions, files) and DIR/assembly.json (a copy of FILE).\n"
+    "DIR defaults to <FILE stem>_run; an existing DIR must be empty unless --force, which\n"
+    "replaces the run in it. --duration overrides the scenario's duration (s). --plot\n"
+    "then draws the figures into DIR (the same as `vfkit plot DIR`). Progress goes to\n"
+    "stderr unless --quiet.\n"
     "Exit status: 0 if every cycle succeeded and no hard boundary was crossed, 1 otherwise,\n"
     "2 for bad input (the scenario is checked before the loop starts).\n\n"
-    "example: vfkit run configs/port_and_path.json --out build/demo\n",
+    "example: vfkit run configs/port_and_path.json --out build/demo --plot\n",
     {"out", "duration"},
-    {"quiet"},
+    {"quiet", "force", "plot"},
     &run,
 });
 
