@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -155,6 +157,127 @@ TEST(CliBench, UnknownSolversAreBadInput) {
                          "/configs/port_and_path_soft_linear.json --solvers qp,cplex");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--solvers: unknown solver plugin 'cplex'"), std::string::npos) << r.err;
+}
+
+}  // namespace
+
+namespace {
+
+// A copy of configs/examples/stay_on_point.json with `scenario` replaced, in a folder of its own.
+fs::path with_scenario(const std::string& name, const nlohmann::json& scenario) {
+  std::ifstream in(std::string(VFKIT_SOURCE_DIR) + "/configs/examples/stay_on_point.json");
+  nlohmann::json doc = nlohmann::json::parse(in);
+  if (scenario.is_null()) {
+    doc.erase("scenario");
+  } else {
+    doc["scenario"] = scenario;
+  }
+  const fs::path dir = fs::temp_directory_path() / "vfkit_cli_scenario";
+  fs::create_directories(dir);
+  const fs::path file = dir / (name + ".json");
+  std::ofstream(file) << doc.dump(1);
+  return file;
+}
+
+TEST(CliValidate, ChecksTheScenarioWithTheMessagesOfRun) {
+  const nlohmann::json force = {{"profile", "constant"}, {"wrench", {1, 0, 0, 0, 0, 0}}};
+  struct Case {
+    const char* name;
+    nlohmann::json scenario;
+    const char* path;  // the JSON path the message must name
+  };
+  const std::vector<Case> cases = {
+      {"duration_type", {{"duration", "long"}, {"force", force}}, "scenario.duration: "},
+      {"unknown_key",
+       {{"duration", 1.0}, {"durations", 1.0}, {"force", force}},
+       "scenario.durations: "},
+      {"force_type", {{"duration", 1.0}, {"force", 3}}, "scenario.force: "},
+      {"profile_key",
+       {{"duration", 1.0}, {"force", {{"profile", "constant"}, {"to", {1}}}}},
+       "scenario.force.to: "},
+      {"knot_type",
+       {{"duration", 1.0},
+        {"force", {{"profile", "piecewise"}, {"points", {{{"time", "0"}, {"wrench", {0}}}}}}}},
+       "scenario.force.points[0].time: "},
+      {"not_an_object", "fast", "scenario: "},
+  };
+  for (const Case& c : cases) {
+    const fs::path file = with_scenario(c.name, c.scenario);
+    const CliRun validate = vfkit("validate " + file.string());
+    EXPECT_EQ(validate.exit_code, 2) << c.name << ": " << validate.out;
+    EXPECT_EQ(validate.out, "") << c.name;
+    EXPECT_NE(validate.err.find(file.filename().string() + ": " + c.path), std::string::npos)
+        << c.name << ": " << validate.err;
+    // `vfkit run` refuses the file with the same line, behind its own prefix.
+    const CliRun run =
+        vfkit("run " + file.string() + " --quiet --out " + (file.parent_path() / c.name).string());
+    EXPECT_EQ(run.exit_code, 2) << c.name;
+    EXPECT_EQ(run.err, "vfkit run: " + validate.err) << c.name;
+  }
+  const fs::path good = with_scenario("good", {{"duration", 0.5}, {"force", force}});
+  const CliRun ok = vfkit("validate " + good.string());
+  EXPECT_EQ(ok.exit_code, 0) << ok.err;
+  EXPECT_NE(ok.out.find("scenario constant over 0.5 s"), std::string::npos) << ok.out;
+  // A file without a scenario is valid (for `vfkit step`), and says so.
+  const CliRun none = vfkit("validate " + with_scenario("none", nullptr).string());
+  EXPECT_EQ(none.exit_code, 0) << none.err;
+  EXPECT_NE(none.out.find("no scenario"), std::string::npos) << none.out;
+  // ... but `vfkit bench` needs one, and says it is bench that needs it.
+  const CliRun bench = vfkit("bench " + with_scenario("none", nullptr).string() + " --solvers qp");
+  EXPECT_EQ(bench.exit_code, 2);
+  EXPECT_NE(bench.err.find("none.json: scenario: required key is missing: `vfkit bench`"),
+            std::string::npos)
+      << bench.err;
+  EXPECT_EQ(bench.err.find("vfkit run"), std::string::npos) << bench.err;
+  fs::remove_all(fs::temp_directory_path() / "vfkit_cli_scenario");
+}
+
+TEST(CliRobot, ListsJointsLimitsAndLinksWithoutAConfiguration) {
+  const CliRun r =
+      vfkit(std::string("robot ") + VFKIT_SOURCE_DIR + "/configs/robots/planar_6link.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["dof"], 6);
+  ASSERT_EQ(j["joints"].size(), 6u);
+  for (const auto& joint : j["joints"]) {
+    EXPECT_TRUE(joint["name"].is_string());
+    EXPECT_TRUE(joint.contains("lower") && joint.contains("upper")) << joint;
+    if (joint["lower"].is_number() && joint["upper"].is_number()) {
+      EXPECT_LT(joint["lower"].get<double>(), joint["upper"].get<double>()) << joint;
+    }
+  }
+  EXPECT_FALSE(j["links"].empty());
+  const CliRun bad = vfkit(std::string("robot ") + VFKIT_SOURCE_DIR +
+                           "/configs/robots/planar_6link.json --link tip");
+  EXPECT_EQ(bad.exit_code, 2);
+}
+
+TEST(CliNew, RefusesTheNameOfAnExistingPlugin) {
+  const fs::path dir = fs::temp_directory_path() / "vfkit_cli_new_port";
+  fs::remove_all(dir);
+  const CliRun r = vfkit("new primitive port " + dir.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("NAME: 'port' is already the name of a primitive plugin"), std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(dir));
+  // Across kinds too: plugins of every kind share one name space on the command line.
+  const CliRun solver = vfkit("new robot qp " + dir.string());
+  EXPECT_EQ(solver.exit_code, 2);
+  EXPECT_NE(solver.err.find("'qp' is already the name of a solver plugin"), std::string::npos)
+      << solver.err;
+}
+
+TEST(CliLog, DebugNamesTheLibraryOfEveryPluginTheAssemblyUses) {
+  const std::string file = std::string(VFKIT_SOURCE_DIR) + "/configs/examples/port.json";
+  const CliRun quiet = vfkit("validate " + file);
+  EXPECT_EQ(quiet.err, "");
+  const CliRun debug = vfkit("--log-level debug validate " + file);
+  ASSERT_EQ(debug.exit_code, 0) << debug.err;
+  for (const char* plugin :
+       {"vfkit_robot_steady_hand.so", "vfkit_primitive_port.so", "vfkit_primitive_follow_input.so",
+        "vfkit_solver_qp.so", "plugin search path"}) {
+    EXPECT_NE(debug.err.find(plugin), std::string::npos) << plugin << "\n" << debug.err;
+  }
 }
 
 }  // namespace

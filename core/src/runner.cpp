@@ -220,8 +220,8 @@ Scenario parse_scenario_object(const Json& j, const std::filesystem::path& base_
                                double duration_override) {
   if (j.is_null()) {
     throw InputError("",
-                     "no scenario: `vfkit run` needs the simulated user (duration and force "
-                     "profile); see docs/experiments.md");
+                     "no scenario: a closed-loop run needs the simulated user (duration and "
+                     "force profile); see docs/experiments.md");
   }
   static const ParamSchema<ScenarioSpec> schema;
   ScenarioSpec spec = schema.read(j, ParamContext{base_dir});

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <vfkit/errors.h>
+#include <vfkit/plugin_registry.h>
 
 #include "cli.h"
 
@@ -628,6 +629,16 @@ int run(const Args& args) {
   if (!std::regex_match(name, std::regex("[a-z][a-z0-9_]*")) || name.back() == '_') {
     throw InputError("NAME", "expected a snake_case id ([a-z][a-z0-9_]*), got '" + name + "'");
   }
+  // Plugins load by name: a second plugin of a name already on the search path (a built-in
+  // one such as `port`, or one already installed) would make that name unusable.
+  const PluginRegistry registry;
+  for (const PluginInfo& info : registry.plugins()) {
+    if (info.name == name) {
+      throw InputError("NAME", "'" + name + "' is already the name of a " + to_string(info.kind) +
+                                   " plugin (" + info.library.string() +
+                                   "); plugins load by name, so choose another");
+    }
+  }
   const fs::path dir = args.positional.size() == 3 ? fs::path(args.positional[2]) : fs::path(name);
   std::error_code ec;
   if (fs::exists(dir, ec) && !(fs::is_directory(dir, ec) && fs::is_empty(dir, ec))) {
@@ -679,7 +690,8 @@ const bool registered = register_command({
     "vfkit found by find_package), NAME.cpp (a params struct with describe(), the class, the\n"
     "export macro), NAME_test.cpp (GoogleTest through the real loader), README.md and\n"
     "fixture.json (an assembly using the plugin, for `vfkit step`). It builds and passes its\n"
-    "test as written. NAME is the plugin id, snake_case. --json prints the files written.\n\n"
+    "test as written. NAME is the plugin id, snake_case, and no plugin on the search path\n"
+    "may have it already (`vfkit plugins` lists them). --json prints the files written.\n\n"
     "example: vfkit new primitive stay_in_box plugins/stay_in_box\n",
     {},
     {"json"},

@@ -15,6 +15,7 @@ int run(const Args& args) {
   if (args.positional.size() != 1) usage_error("step", "expected exactly one FILE");
   PluginRegistry registry;
   Controller controller(load_assembly(args.positional[0]), registry);
+  log_plugins(registry, controller.assembly());
   const int dof = controller.dof();
   VectorX q = controller.initial_configuration();
   if (auto text = args.value("q")) {

@@ -1,8 +1,10 @@
-// vfkit validate: checks fixture assemblies, plugins and their parameters included.
+// vfkit validate: checks fixture assemblies, plugins, their parameters and the scenario
+// included.
 
 #include <iostream>
 
 #include <vfkit/controller.h>
+#include <vfkit/runner.h>
 
 #include "cli.h"
 
@@ -15,11 +17,21 @@ int run(const Args& args) {
   int failures = 0;
   for (const std::string& file : args.positional) {
     try {
-      Controller controller(load_assembly(file), registry);
+      const Assembly assembly = load_assembly(file);
+      // The scenario first, with the checks and messages of `vfkit run` (Runner does the
+      // same): a file that validates is one that runs.
+      std::string scenario = "no scenario";
+      if (!assembly.scenario.is_null()) {
+        const Scenario s = parse_scenario(assembly);
+        scenario = "scenario " + s.profile + " over " + Json(s.duration).dump() + " s";
+      }
+      Controller controller(assembly, registry);
+      log_plugins(registry, assembly);
       std::cout << file << ": ok (" << controller.assembly().fixtures.size() << " fixtures, "
                 << controller.dof() << " joints, " << controller.problem().shape.n()
                 << " variables, " << controller.problem().shape.m_linear << " linear rows, "
-                << controller.problem().shape.m_nonlinear << " nonlinear constraints)\n";
+                << controller.problem().shape.m_nonlinear << " nonlinear constraints, " << scenario
+                << ")\n";
     } catch (const InputError& e) {
       std::cerr << e.what() << '\n';
       ++failures;
@@ -32,10 +44,12 @@ const bool registered = register_command({
     "validate",
     "check fixture assemblies (structure, plugins, parameters)",
     "usage: vfkit validate FILE...\n\n"
-    "Reads each fixture assembly, loads its plugins and checks every parameter. Prints\n"
-    "`FILE: ok (...)` per valid file; for an invalid one a single line naming the file and\n"
-    "the JSON path, e.g.\n"
+    "Reads each fixture assembly, loads its plugins and checks every parameter, the\n"
+    "`scenario` of `vfkit run` included (with the messages `vfkit run` gives; a file without\n"
+    "one is valid, for `vfkit step`). Prints `FILE: ok (...)` per valid file; for an invalid\n"
+    "one a single line naming the file and the JSON path, e.g.\n"
     "  retina.json: fixtures[1].params.radius: expected a positive number, got -1\n"
+    "  retina.json: scenario.force.to: not used by profile 'constant'\n"
     "Exit status: 0 if all are valid, 2 otherwise.\n\n"
     "example: vfkit validate configs/*.json\n",
     {},
