@@ -16,6 +16,12 @@ foreach(script plot_bench.py plot_run.py)
 endforeach()
 # Python bindings (tools/python), when pybind11 and the Python headers are installed.
 option(VFKIT_BUILD_PYTHON "Build the Python module when pybind11 is found" ON)
+# The module is built for Debian's Python 3 (the one whose numpy and pybind11
+# tools/install_deps.sh installs), not for whatever python3 comes first on PATH; name another
+# with -DPython3_EXECUTABLE=/path/to/python3.
+if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python 3 the vfkit module is built for")
+endif()
 if(VFKIT_BUILD_PYTHON)
   find_package(Python3 COMPONENTS Interpreter Development.Module)
 endif()

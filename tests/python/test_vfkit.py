@@ -7,6 +7,7 @@ import json
 import os
 import pathlib
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -210,3 +211,13 @@ def test_run_scenario_matches_vfkit_run(tmp_path):
     assert py["q"].shape == (3,)
     with pytest.raises(vfkit.InputError, match="scenario"):
         vfkit.run_scenario(str(ARM))  # no scenario entry
+
+
+def test_import_without_numpy_names_the_interpreter():
+    # numpy made unimportable in a fresh interpreter: `import vfkit` itself must fail, clearly.
+    code = "import sys; sys.modules['numpy'] = None; import vfkit"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          env=dict(os.environ))
+    assert done.returncode != 0
+    assert "ImportError: vfkit needs numpy" in done.stderr, done.stderr
+    assert sys.executable in done.stderr, done.stderr

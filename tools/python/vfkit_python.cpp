@@ -336,6 +336,19 @@ PYBIND11_MODULE(vfkit, m) {
   using namespace vfkit;
   using namespace vfkit::python;
   namespace fs = std::filesystem;
+  // Every array the module returns is a numpy array: without numpy the import fails here,
+  // naming the interpreter, rather than at the first call that returns one.
+  try {
+    py::module_::import("numpy");
+  } catch (py::error_already_set& e) {
+    const std::string executable = py::str(py::module_::import("sys").attr("executable"));
+    throw py::import_error("vfkit needs numpy, which " + executable + " cannot import (" +
+                           std::string(e.what()) +
+                           "); on Debian: apt install python3-numpy, and use /usr/bin/python3 "
+                           "or build the module for this interpreter with "
+                           "-DPython3_EXECUTABLE=" +
+                           executable);
+  }
   m.doc() = "vfkit: virtual fixtures for surgical assistant robots (docs/python.md)";
   m.attr("__version__") = VFKIT_VERSION;
   m.attr("ABI_VERSION") = kAbiVersion;
