@@ -1,4 +1,4 @@
-// Property test of issue 7: >= 100000 random cycles (random configurations within the joint
+// Property test of fail-safe control (docs/safety.md): >= 100000 random cycles (random configurations within the joint
 // limits, forces up to 10x nominal, random hard and soft fixtures from the primitive library,
 // both constraint forms, every solver plugin: qp and lsi linear, sqp nonlinear, ipopt both;
 // planar_nlink and steady_hand). After every cycle q += dq and the robot's TRUE forward

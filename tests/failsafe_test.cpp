@@ -1,4 +1,4 @@
-// Fail-safe control, issue 7: every failure mode of a cycle one by one, with the exact status,
+// Fail-safe control (docs/safety.md): every failure mode of a cycle one by one, with the exact status,
 // reason and culprit; dq = 0 on every failure; the next good cycle recovers without a rebuild.
 // Test doubles (tests/plugins): nan_arm (NaN Jacobian, or failing kinematics, past a chosen
 // q), glitch (a primitive whose update() fails, or whose objective overflows, past a chosen

@@ -1,4 +1,4 @@
-// Hostile fixture files, issue 7: starting from a valid assembly, every key removed, every
+// Hostile fixture files (docs/safety.md): starting from a valid assembly, every key removed, every
 // value replaced by a wrong type, an out-of-range number, an empty array, a huge array
 // (100000 items) and deep nesting; the whole file truncated at many offsets, empty, with a
 // non-UTF-8 byte, a directory. Each input either builds a controller (a removed optional key)
@@ -194,7 +194,7 @@ TEST(HostileFiles, TruncatedEmptyNonUtf8AndDirectoryFilesNameTheFile) {
   fs::remove(nested);
 
   // A number beyond the range of a double is no syntax error to nlohmann (it throws
-  // out_of_range): found by fuzz_assembly, it escaped as a foreign exception.
+  // out_of_range): it must still come out as an InputError, not as nlohmann's exception.
   std::string overflow = text;
   overflow.replace(overflow.find("0.001"), 5, "1e400");
   const fs::path huge = write_file("overflow.json", overflow);

@@ -1,5 +1,5 @@
-// Numerical robustness, issue 7: near-singular configurations (the planar arm stretched out,
-// the Steady-Hand at its joint limits), region radii of 1e-9 m and 1 m, fixture and slack
+// Numerical robustness (docs/safety.md): near-singular configurations (the planar arm stretched
+// out, the Steady-Hand at its joint limits), region radii of 1e-9 m and 1 m, fixture and slack
 // weights from 1e-6 to 1e6. Every cycle must return a finite dq; when it reports ok, the hard
 // constraints hold on the linearised state as posed (A x <= ubA, lb <= x <= ub, checked here
 // from the problem and the solution, independently of the controller's own check) and on the
@@ -153,9 +153,10 @@ TEST(NumericalRobustness, NearSingularConfigurationsExtremeRadiiAndWeightsStayFi
     }
   }
   EXPECT_GT(ok, cases * 20 / 2);  // most cycles succeed: the test is not vacuous
-  // Per weight class (last run: qp 400 / 400 in each, lsi 360-389, sqp 280-340). qp must
-  // finish every cycle: before the damping became relative to the weights it failed all 400
-  // at weight 1e6 (an absolute 1e-8 left the null space 1e-14 below the task directions).
+  // Per weight class (typical: qp 400 / 400 in each, lsi 360-389, sqp 280-340). qp must
+  // finish every cycle: the damping is relative to the largest H_jj, so even at weight 1e6 the
+  // null space is damped at the task directions' scale (an absolute 1e-8 would leave it 1e-14
+  // below them, numerically singular).
   for (const double weight : {1e-6, 1.0, 1e6}) {
     EXPECT_EQ(tally["qp"][weight].first, tally["qp"][weight].second) << "weight " << weight;
     EXPECT_GE(tally["lsi"][weight].first, tally["lsi"][weight].second * 85 / 100)

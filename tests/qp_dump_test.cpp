@@ -83,12 +83,11 @@ TEST(QpDump, BadDumpsArePathQualified) {
   d["Q"] = 1;
   EXPECT_EQ(error_of(d).rfind("Q: unknown key", 0), 0u);
   d = good;
-  d[""] = 1;  // found by fuzz_qp_dump: the message had no path
+  d[""] = 1;  // an empty key: the message still shows a path
   EXPECT_EQ(error_of(d).rfind("\"\": unknown key", 0), 0u);
 }
 
-// Found by fuzz_qp_dump (tests/fuzz): an empty problem read H's largest entry, a null
-// dereference.
+// An empty problem (n = m = 0) is valid: nothing reads an entry of its empty H.
 TEST(QpDump, EmptyProblemIsRead) {
   const Problem p = problem_from_json(
       Json::parse(R"({"n":0,"m":0,"H":[],"g":[],"A":[],"lbA":[],"ubA":[],"lb":[],"ub":[]})"));
@@ -147,8 +146,8 @@ TEST(Problem, ObjectiveAndViolationMatchTheirDefinitions) {
   EXPECT_NEAR(p.linear_violation(x), 0.05, 1e-15);
 }
 
-// A side at +-kInfinity is no side, however far a'x goes: found by fuzz_qp_dump, where a row
-// of 6e117 put a'x at -6e112, "below" the -1e20 sentinel of a one-sided row.
+// A side at +-kInfinity is no side, however far a'x goes: a row of 6e117 puts a'x at -6e112,
+// "below" the -1e20 sentinel of a one-sided row, and that is still no violation.
 TEST(Problem, ViolationIgnoresInfiniteSidesWhateverTheValue) {
   Problem p;
   p.resize(ProblemShape{.n_dq = 1, .n_slack = 0, .m_linear = 1, .m_nonlinear = 0});

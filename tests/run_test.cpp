@@ -213,9 +213,9 @@ TEST(PortAndPath, NonlinearFormsStayWithinTheExactRegion) {
   }
 }
 
-// Table III's experiment in the nonlinear form: every cycle succeeds (sqp used to fail 6185 of
-// 8300 soft cycles on the nearly free slack's scaling and hold still, solvers/sqp/README.md),
-// the tip reaches the far end and the exact regions hold on the true kinematics.
+// Table III's experiment in the nonlinear form: every cycle succeeds (the soft form's nearly
+// free slack included: sqp scales it, solvers/sqp/README.md "Nearly free slacks"), the tip
+// reaches the far end and the exact regions hold on the true kinematics.
 TEST(PortAndPath, NonlinearFormsTraverseFromOneEndToTheOther) {
   SKIP_WITHOUT_SQP();
   for (const char* config :

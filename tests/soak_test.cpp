@@ -1,4 +1,4 @@
-// Soak test, issue 7: the port-and-path scenario (configs/port_and_path.json: Steady-Hand,
+// Soak test (docs/safety.md): the port-and-path scenario (configs/port_and_path.json: Steady-Hand,
 // tip on the sinusoid, shaft through the port, soft, linear form, qp) for over 10^6 cycles in
 // one continuous closed loop. The user traverses the path and back again: the scenario's
 // wrench profile F(t) over its duration T, then -F(2T - t), period 2T (16600 cycles), repeated

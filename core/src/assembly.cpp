@@ -378,7 +378,8 @@ Json read_json_file(const fs::path& file) {
         .in_file(name);
   } catch (const Json::exception& e) {
     // Not a syntax error but a value nlohmann cannot hold: a number beyond the range of a
-    // double (out_of_range.406, "number overflow parsing '1e400'"). Found by fuzz_assembly.
+    // double (out_of_range.406, "number overflow parsing '1e400'"). It is bad input like a
+    // syntax error, so it leaves as an InputError, never as nlohmann's own exception.
     std::string what = e.what();
     const std::size_t bracket = what.find("] ");
     if (bracket != std::string::npos) what = what.substr(bracket + 2);

@@ -250,7 +250,7 @@ void check_keys(const Json& object, const std::vector<ParamInfo>& infos) {
     if (!known) {
       std::string list;
       for (const ParamInfo& info : infos) list += (list.empty() ? "" : ", ") + info.name;
-      // An empty key still needs a visible path: `""` (found by fuzz_qp_dump).
+      // Every message names a path the reader can see: an empty key is shown as `""`.
       throw InputError(it.key().empty() ? std::string("\"\"") : it.key(),
                        "unknown key (known: " + (list.empty() ? "none" : list) + ")");
     }

@@ -139,7 +139,7 @@ Problem problem_from_json(const Json& dump) {
     bool ok = false;
     for (const char* k : known) ok = ok || it.key() == k;
     if (!ok) {
-      // An empty key still needs a visible path: `""` (found by fuzz_qp_dump).
+      // Every message names a path the reader can see: an empty key is shown as `""`.
       throw InputError(it.key().empty() ? std::string("\"\"") : it.key(),
                        "unknown key (known: n, m, n_dq, H, g, A, lbA, ubA, lb, ub, slacks)");
     }
