@@ -12,6 +12,9 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
+# A library-only build for installing the SDK (core, plugins, the vfkit program, headers and
+# CMake package): -DVFKIT_BUILD_TESTS=OFF -DVFKIT_BUILD_BENCHMARKS=OFF -DVFKIT_BUILD_PYTHON=OFF
+# (VFKIT_FUZZ is off by default), or `cmake --preset library` (docs/extending.md).
 option(VFKIT_WERROR "Treat compiler warnings as errors" OFF)
 option(VFKIT_BUILD_TESTS "Build the test suite" ON)
 option(VFKIT_BUILD_BENCHMARKS "Build Google Benchmark programs" ON)

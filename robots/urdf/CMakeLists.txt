@@ -1,5 +1,7 @@
 find_package(urdfdom REQUIRED)
-find_package(orocos_kdl REQUIRED)  # test only: the independent oracle
+if(VFKIT_BUILD_TESTS)
+  find_package(orocos_kdl REQUIRED)  # test only: the independent oracle
+endif()
 
 vfkit_add_plugin(urdf KIND robot SOURCES urdf.cpp LINK urdfdom::urdfdom_model
                  TEST urdf_test.cpp TEST_LINK vfkit_test_support urdfdom::urdfdom_model

@@ -3,6 +3,10 @@
 #   include(${PROJECT_SOURCE_DIR}/tests/conformance/conformance.cmake)
 #   vfkit_add_plugin(<id> KIND solver SOURCES ... TEST <id>_test.cpp TEST_LINK vfkit_conformance)
 include_guard(GLOBAL)
+# Only the tests and the benchmarks link it: a library-only build (docs/extending.md) skips it.
+if(NOT VFKIT_BUILD_TESTS AND NOT VFKIT_BUILD_BENCHMARKS)
+  return()
+endif()
 
 if(NOT TARGET GTest::gtest)
   find_package(GTest REQUIRED)
