@@ -43,7 +43,7 @@ CliRun vfkit(const std::string& args) {
 TEST(Cli, HelpExplainsEveryCommandWithAnExample) {
   const CliRun overview = vfkit("--help");
   EXPECT_EQ(overview.exit_code, 0);
-  for (const char* command : {"plugins", "validate", "step", "qp", "robot"}) {
+  for (const char* command : {"plugins", "validate", "step", "qp", "robot", "run", "plot"}) {
     EXPECT_NE(overview.out.find(command), std::string::npos) << command;
     const CliRun help = vfkit(std::string(command) + " --help");
     EXPECT_EQ(help.exit_code, 0) << command;
@@ -200,6 +200,8 @@ TEST(CliValidate, ChecksTheScenarioWithTheMessagesOfRun) {
         {"force", {{"profile", "piecewise"}, {"points", {{{"time", "0"}, {"wrench", {0}}}}}}}},
        "scenario.force.points[0].time: "},
       {"not_an_object", "fast", "scenario: "},
+      // Beyond the trace's capacity: a check of the Runner, not of the scenario's schema.
+      {"too_long", {{"duration", 1e9}, {"force", force}}, "scenario.duration: expected at most"},
   };
   for (const Case& c : cases) {
     const fs::path file = with_scenario(c.name, c.scenario);
@@ -217,7 +219,7 @@ TEST(CliValidate, ChecksTheScenarioWithTheMessagesOfRun) {
   const fs::path good = with_scenario("good", {{"duration", 0.5}, {"force", force}});
   const CliRun ok = vfkit("validate " + good.string());
   EXPECT_EQ(ok.exit_code, 0) << ok.err;
-  EXPECT_NE(ok.out.find("scenario constant over 0.5 s"), std::string::npos) << ok.out;
+  EXPECT_NE(ok.out.find("scenario constant over 0.5 s, 500 cycles"), std::string::npos) << ok.out;
   // A file without a scenario is valid (for `vfkit step`), and says so.
   const CliRun none = vfkit("validate " + with_scenario("none", nullptr).string());
   EXPECT_EQ(none.exit_code, 0) << none.err;

@@ -68,6 +68,9 @@ check(rc == 2 and "--out" in err and "not empty" in err and "--force" in err,
 rc, out, err = vfkit("run", CONFIG, "--out", run_dir, "--quiet", "--force")
 check(rc == 0, f"vfkit run --force replaces the run (exit {rc})")
 check(not (run_dir / "errors.png").exists(), "--force removed the previous run's figures")
+rc, out, err = vfkit("run", run_dir / "assembly.json", "--out", run_dir, "--quiet", "--force")
+check(rc == 0 and (run_dir / "assembly.json").is_file(),
+      f"a run folder's own assembly.json re-runs into it with --force (exit {rc}: {err.strip()})")
 
 plots = WORK / "figures"
 rc, out, err = vfkit("plot", run_dir, "--out", plots)

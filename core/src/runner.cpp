@@ -476,8 +476,8 @@ Runner::Runner(const Assembly& assembly, const PluginRegistry& registry, double 
     throw InputError("scenario.duration", msg.str()).in_file(label_of(assembly));
   }
   s.cycles = std::max(1, static_cast<int>(n));
-  s.trace.data_.assign(static_cast<std::size_t>(s.cycles) * s.trace.columns_.size(), kNaN);
-  s.trace.status_.assign(static_cast<std::size_t>(s.cycles), CycleStatus::invalid_input);
+  // The trace itself is allocated by run(): a Runner built only to check an assembly
+  // (`vfkit validate`) costs no trace memory.
 
   for (std::size_t i = 0; i < assembly.frames.size(); ++i) {
     if (assembly.frames[i].name == assembly.input.frame) s.input_frame = static_cast<int>(i);
@@ -523,7 +523,9 @@ const Trace& Runner::run(const std::function<void(const RunProgress&)>& progress
   const int dof = controller.dof();
   const int cols = s.trace.cols();
   s.trace.rows_ = 0;
-  std::fill(s.trace.data_.begin(), s.trace.data_.end(), kNaN);
+  // Allocates on the first run only: assign() keeps the capacity of a vector of that size.
+  s.trace.data_.assign(static_cast<std::size_t>(s.cycles) * s.trace.columns_.size(), kNaN);
+  s.trace.status_.assign(static_cast<std::size_t>(s.cycles), CycleStatus::invalid_input);
   for (FixtureSummary& f : s.fixtures) {
     f.max_error = -std::numeric_limits<double>::infinity();
     f.max_excess = -std::numeric_limits<double>::infinity();

@@ -21,8 +21,10 @@ constexpr const char* kRunFiles[] = {"trace.csv",        "summary.json", "assemb
                                      "solve_time.png"};
 
 // A run never mixes its files with another run's: an existing folder must be empty, or
-// --force given (the files of a previous run are then removed first).
-void prepare_output(const std::filesystem::path& out, bool force) {
+// --force given (the files of a previous run are then removed first, except `input`, the
+// fixture file being run, when it is that folder's own assembly.json).
+void prepare_output(const std::filesystem::path& out, bool force,
+                    const std::filesystem::path& input) {
   std::error_code ec;
   if (std::filesystem::exists(out, ec)) {
     if (!std::filesystem::is_directory(out, ec)) {
@@ -34,7 +36,11 @@ void prepare_output(const std::filesystem::path& out, bool force) {
                                       "' exists and is not empty; give another folder, or "
                                       "--force to replace the run in it");
       }
-      for (const char* name : kRunFiles) std::filesystem::remove(out / name, ec);
+      for (const char* name : kRunFiles) {
+        if (!std::filesystem::equivalent(out / name, input, ec)) {
+          std::filesystem::remove(out / name, ec);
+        }
+      }
     }
   }
   std::filesystem::create_directories(out, ec);
@@ -60,7 +66,7 @@ int run(const Args& args) {
   const Assembly assembly = load_assembly(file);
   Runner runner(assembly, registry, duration);
   log_plugins(registry, assembly);
-  prepare_output(out, args.has("force"));
+  prepare_output(out, args.has("force"), file);
 
   if (!quiet) {
     std::fprintf(stderr, "vfkit run: %s, %d cycles (%.3f s at %.4g s), profile %s\n",
@@ -82,8 +88,10 @@ int run(const Args& args) {
   // in it (robot files, force samples) resolve against the original's folder, `assembly`.
   const std::filesystem::path assembly_file = out / "assembly.json";
   std::error_code ec;
-  std::filesystem::copy_file(file, assembly_file, std::filesystem::copy_options::overwrite_existing,
-                             ec);
+  if (!std::filesystem::equivalent(file, assembly_file, ec)) {
+    std::filesystem::copy_file(file, assembly_file,
+                               std::filesystem::copy_options::overwrite_existing, ec);
+  }
   if (ec) {
     throw InputError("--out", "cannot write '" + assembly_file.string() + "': " + ec.message());
   }

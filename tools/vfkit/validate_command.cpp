@@ -2,6 +2,7 @@
 // included.
 
 #include <iostream>
+#include <memory>
 
 #include <vfkit/controller.h>
 #include <vfkit/runner.h>
@@ -18,14 +19,21 @@ int run(const Args& args) {
   for (const std::string& file : args.positional) {
     try {
       const Assembly assembly = load_assembly(file);
-      // The scenario first, with the checks and messages of `vfkit run` (Runner does the
-      // same): a file that validates is one that runs.
+      // With a scenario, the Runner `vfkit run` builds (scenario first, then the controller,
+      // the evaluator and the trace's size, with run's messages): a file that validates is
+      // one that runs. Without one, the controller (a file for `vfkit step`).
       std::string scenario = "no scenario";
+      std::unique_ptr<Runner> runner;
+      std::unique_ptr<Controller> own;
       if (!assembly.scenario.is_null()) {
-        const Scenario s = parse_scenario(assembly);
-        scenario = "scenario " + s.profile + " over " + Json(s.duration).dump() + " s";
+        runner = std::make_unique<Runner>(assembly, registry);
+        scenario = "scenario " + runner->scenario().profile + " over " +
+                   Json(runner->scenario().duration).dump() + " s, " +
+                   std::to_string(runner->cycles()) + " cycles";
+      } else {
+        own = std::make_unique<Controller>(assembly, registry);
       }
-      Controller controller(assembly, registry);
+      const Controller& controller = runner ? runner->controller() : *own;
       log_plugins(registry, assembly);
       std::cout << file << ": ok (" << controller.assembly().fixtures.size() << " fixtures, "
                 << controller.dof() << " joints, " << controller.problem().shape.n()

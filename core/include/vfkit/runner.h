@@ -159,7 +159,8 @@ struct RunProgress {
 class Runner {
  public:
   /// Parses the scenario (before anything else, so a bad scenario fails first), builds the
-  /// controller and the evaluator and preallocates the trace. Throws InputError.
+  /// controller and the evaluator and checks that the trace fits (every check `vfkit run`
+  /// makes before its loop; `vfkit validate` builds a Runner for them). Throws InputError.
   Runner(const Assembly& assembly, const PluginRegistry& registry, double duration_override = 0.0);
   ~Runner();
   Runner(const Runner&) = delete;
@@ -172,7 +173,8 @@ class Runner {
 
   /// Runs the loop from the assembly's initial configuration (the controller is reset first).
   /// `progress`, if set, is called about every `progress_interval_s` of wall time and once at
-  /// the end (outside the timed solve). The loop itself allocates nothing.
+  /// the end (outside the timed solve). The first call allocates the trace, before the loop;
+  /// the loop itself, and every later call, allocates nothing.
   const Trace& run(const std::function<void(const RunProgress&)>& progress = {},
                    double progress_interval_s = 1.0);
   const Trace& trace() const noexcept;
