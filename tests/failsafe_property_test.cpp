@@ -1,8 +1,9 @@
-// Property test of fail-safe control (docs/safety.md): >= 100000 random cycles (random configurations within the joint
-// limits, forces up to 10x nominal, random hard and soft fixtures from the primitive library,
-// both constraint forms, every solver plugin: qp and lsi linear, sqp nonlinear, ipopt both;
-// planar_nlink and steady_hand). After every cycle q += dq and the robot's TRUE forward
-// kinematics is checked against every forbidden boundary, and dq against the joint limits.
+// Property test of fail-safe control (docs/safety.md): >= 100000 random cycles (random
+// configurations within the joint limits, forces up to 10x nominal, random hard and soft fixtures
+// from the primitive library, both constraint forms, every solver plugin: qp and lsi linear, sqp
+// nonlinear, ipopt both; planar_nlink and steady_hand). After every cycle q += dq and the robot's
+// TRUE forward kinematics is checked against every forbidden boundary, and dq against the joint
+// limits.
 //
 // The bound. The controller guarantees the hard constraints on the linearised state
 // p(q) + J(q) dq to kFeasibilityTolerance (1e-9). The true tip is p(q + dq) = p(q) + J dq + r

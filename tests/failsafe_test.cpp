@@ -1,7 +1,7 @@
-// Fail-safe control (docs/safety.md): every failure mode of a cycle one by one, with the exact status,
-// reason and culprit; dq = 0 on every failure; the next good cycle recovers without a rebuild.
-// Test doubles (tests/plugins): nan_arm (NaN Jacobian, or failing kinematics, past a chosen
-// q), glitch (a primitive whose update() fails, or whose objective overflows, past a chosen
+// Fail-safe control (docs/safety.md): every failure mode of a cycle one by one, with the exact
+// status, reason and culprit; dq = 0 on every failure; the next good cycle recovers without a
+// rebuild. Test doubles (tests/plugins): nan_arm (NaN Jacobian, or failing kinematics, past a
+// chosen q), glitch (a primitive whose update() fails, or whose objective overflows, past a chosen
 // frame position) and scripted_solver (any solver status, or a wrong x, on demand through
 // $VFKIT_SCRIPTED_SOLVER; it reports its reset() count and the guess it was handed).
 
