@@ -1,16 +1,27 @@
 file(GLOB VFKIT_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/vfkit/*.cpp")
 add_executable(vfkit ${VFKIT_CLI_SOURCES})
 target_link_libraries(vfkit PRIVATE vfkit::core spdlog::spdlog)
-target_compile_definitions(vfkit PRIVATE VFKIT_VERSION="${PROJECT_VERSION}")
+# The interpreter `vfkit plot` and `vfkit bench --plot` start: Debian's, whose matplotlib
+# tools/install_deps.sh installs, whatever python3 comes first on PATH.
+set(VFKIT_PLOT_PYTHON "/usr/bin/python3" CACHE FILEPATH
+    "Python 3 with matplotlib that vfkit starts for its figures")
+target_compile_definitions(vfkit PRIVATE VFKIT_VERSION="${PROJECT_VERSION}"
+                                         VFKIT_PYTHON="${VFKIT_PLOT_PYTHON}")
 install(TARGETS vfkit RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # Scripts the program calls, beside it in the same relative place in build and install trees.
-foreach(script plot_bench.py)
+foreach(script plot_bench.py plot_run.py)
   configure_file(${script} ${PROJECT_BINARY_DIR}/share/vfkit/${script} COPYONLY)
   install(PROGRAMS ${script} DESTINATION ${CMAKE_INSTALL_DATADIR}/vfkit)
 endforeach()
 # Python bindings (tools/python), when pybind11 and the Python headers are installed.
 option(VFKIT_BUILD_PYTHON "Build the Python module when pybind11 is found" ON)
+# The module is built for Debian's Python 3 (the one whose numpy and pybind11
+# tools/install_deps.sh installs), not for whatever python3 comes first on PATH; name another
+# with -DPython3_EXECUTABLE=/path/to/python3.
+if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python 3 the vfkit module is built for")
+endif()
 if(VFKIT_BUILD_PYTHON)
   find_package(Python3 COMPONENTS Interpreter Development.Module)
 endif()

@@ -1,8 +1,11 @@
-// vfkit validate: checks fixture assemblies, plugins and their parameters included.
+// vfkit validate: checks fixture assemblies, plugins, their parameters and the scenario
+// included.
 
 #include <iostream>
+#include <memory>
 
 #include <vfkit/controller.h>
+#include <vfkit/runner.h>
 
 #include "cli.h"
 
@@ -15,12 +18,29 @@ int run(const Args& args) {
   int failures = 0;
   for (const std::string& file : args.positional) {
     try {
-      Controller controller(load_assembly(file), registry);
+      const Assembly assembly = load_assembly(file);
+      // With a scenario, the Runner `vfkit run` builds (scenario first, then the controller,
+      // the evaluator and the trace's size, with run's messages): a file that validates is
+      // one that runs. Without one, the controller (a file for `vfkit step`).
+      std::string scenario = "no scenario";
+      std::unique_ptr<Runner> runner;
+      std::unique_ptr<Controller> own;
+      if (!assembly.scenario.is_null()) {
+        runner = std::make_unique<Runner>(assembly, registry);
+        scenario = "scenario " + runner->scenario().profile + " over " +
+                   Json(runner->scenario().duration).dump() + " s, " +
+                   std::to_string(runner->cycles()) + " cycles";
+      } else {
+        own = std::make_unique<Controller>(assembly, registry);
+      }
+      Controller& controller = runner ? runner->controller() : *own;
       controller.check_initial_configuration();
+      log_plugins(registry, assembly);
       std::cout << file << ": ok (" << controller.assembly().fixtures.size() << " fixtures, "
                 << controller.dof() << " joints, " << controller.problem().shape.n()
                 << " variables, " << controller.problem().shape.m_linear << " linear rows, "
-                << controller.problem().shape.m_nonlinear << " nonlinear constraints)\n";
+                << controller.problem().shape.m_nonlinear << " nonlinear constraints, " << scenario
+                << ")\n";
       // The region each constrained fixture's form enforces (fixture_layout.h).
       for (std::size_t i = 0; i < controller.assembly().fixtures.size(); ++i) {
         const FixtureLayout& f = controller.fixture_layout(static_cast<int>(i));
@@ -50,13 +70,15 @@ const bool registered = register_command({
     "validate",
     "check fixture assemblies (structure, plugins, parameters)",
     "usage: vfkit validate FILE...\n\n"
-    "Reads each fixture assembly, loads its plugins and checks every parameter. Prints\n"
-    "`FILE: ok (...)` per valid file, then for each constrained fixture the region its form\n"
-    "enforces: [inner, outer] radii (the limit lies between them: fixture-format.md), and its\n"
-    "tolerance on the true kinematics. A q0 at which a fixture is already beyond its limit is\n"
-    "an error. For an invalid file a single line naming the file and\n"
-    "the JSON path, e.g.\n"
+    "Reads each fixture assembly, loads its plugins and checks every parameter, the\n"
+    "`scenario` of `vfkit run` included (with the messages `vfkit run` gives; a file without\n"
+    "one is valid, for `vfkit step`). Prints `FILE: ok (...)` per valid file, then for each\n"
+    "constrained fixture the region its form enforces: [inner, outer] radii (the limit lies\n"
+    "between them: fixture-format.md), and its tolerance on the true kinematics. A q0 at which\n"
+    "a fixture is already beyond its limit is an error. For an invalid file a single line\n"
+    "naming the file and the JSON path, e.g.\n"
     "  retina.json: fixtures[1].params.radius: expected a positive number, got -1\n"
+    "  retina.json: scenario.force.to: not used by profile 'constant'\n"
     "Exit status: 0 if all are valid, 2 otherwise.\n\n"
     "example: vfkit validate configs/*.json\n",
     {},
