@@ -611,6 +611,12 @@ CycleResult Controller::Impl::cycle(const Eigen::Ref<const VectorX>& q,
         }
       }
       return result;
+    case SolverStatus::unbounded:
+      result.status = CycleStatus::solver_failure;
+      result.reason =
+          "the solver found the objective unbounded below (a direction of zero curvature "
+          "and descent that no constraint blocks): add regularisation or bounds";
+      return result;
     case SolverStatus::max_iterations:
       result.status = CycleStatus::solver_failure;
       result.reason = "the solver ran out of iterations or time";

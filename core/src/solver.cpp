@@ -13,6 +13,8 @@ const char* to_string(SolverStatus status) noexcept {
       return "optimal";
     case SolverStatus::infeasible:
       return "infeasible";
+    case SolverStatus::unbounded:
+      return "unbounded";
     case SolverStatus::max_iterations:
       return "max_iterations";
     case SolverStatus::numerical_error:
@@ -25,8 +27,8 @@ const char* to_string(SolverStatus status) noexcept {
 
 bool parse_solver_status(std::string_view text, SolverStatus& status) noexcept {
   for (SolverStatus s :
-       {SolverStatus::optimal, SolverStatus::infeasible, SolverStatus::max_iterations,
-        SolverStatus::numerical_error, SolverStatus::invalid_input}) {
+       {SolverStatus::optimal, SolverStatus::infeasible, SolverStatus::unbounded,
+        SolverStatus::max_iterations, SolverStatus::numerical_error, SolverStatus::invalid_input}) {
     if (text == to_string(s)) {
       status = s;
       return true;
@@ -90,11 +92,15 @@ SolveInfo Solver::solve(const Problem& problem, Eigen::Ref<VectorX> x) noexcept 
   SolveInfo info;
   if (!configured_ || !well_formed(problem, shape_, x.size())) {
     info.status = SolverStatus::invalid_input;
+    info.reason =
+        "the problem does not match the configured shape, or has a non-finite value "
+        "or a lower bound above its upper bound";
   } else {
     if (!x.allFinite()) x.setZero();
     info = do_solve(problem, x);
     if (!x.allFinite()) {
       info.status = SolverStatus::numerical_error;
+      info.reason = "the solver returned a non-finite x";
       x.setZero();
     }
     info.objective = problem.objective(x);

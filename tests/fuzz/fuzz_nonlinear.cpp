@@ -358,8 +358,10 @@ void print_input(const char* what, double value) {
   } while (false)
 
 // What the solvers said, per setting; printed at exit (libFuzzer exits through exit()).
+// Entries of a setting's counts after the six statuses (indexed by SolverStatus).
+constexpr std::size_t kProvedInfeasible = 6, kProvedFailures = 7;
 struct Tally {
-  std::map<std::string, std::array<long, 7>>
+  std::map<std::string, std::array<long, 8>>
       counts;                                    // statuses, proved infeasible, proved failures
   std::map<std::string, long> planted_failures;  // max_iterations or numerical_error
   long inputs = 0, planted = 0, oracle_disagreements = 0;
@@ -373,11 +375,12 @@ struct Tally {
                  oracle_disagreements);
     for (const auto& [name, c] : counts) {
       std::fprintf(stderr,
-                   "  %-34s optimal %ld, infeasible %ld (%ld proved), max_iterations %ld, "
-                   "numerical_error %ld, invalid_input %ld; failures on planted %ld, on "
-                   "provably infeasible %ld\n",
-                   name.c_str(), c[0], c[1], c[5], c[2], c[3], c[4],
-                   planted_failures.count(name) ? planted_failures.at(name) : 0L, c[6]);
+                   "  %-34s optimal %ld, infeasible %ld (%ld proved), unbounded %ld, "
+                   "max_iterations %ld, numerical_error %ld, invalid_input %ld; failures on "
+                   "planted %ld, on provably infeasible %ld\n",
+                   name.c_str(), c[0], c[1], c[kProvedInfeasible], c[2], c[3], c[4], c[5],
+                   planted_failures.count(name) ? planted_failures.at(name) : 0L,
+                   c[kProvedFailures]);
     }
   }
   ~Tally() { print(); }
@@ -402,7 +405,7 @@ void check(const std::string& name, const NlpInstance& p, const vfkit::SolveInfo
     // the returned point proves the problem infeasible (sqp could have said so).
     if (p.planted) ++g_tally.planted_failures[name];
     if (!p.planted && x.allFinite() && vfkit::fuzz::certify_infeasible(p, y, nullptr)) {
-      ++count[6];
+      ++count[kProvedFailures];
     }
   }
   switch (info.status) {
@@ -454,9 +457,14 @@ void check(const std::string& name, const NlpInstance& p, const vfkit::SolveInfo
     case vfkit::SolverStatus::infeasible: {
       CHECK(!p.planted, "%s: infeasible, but the planted point is feasible", name.c_str());
       double margin = 0.0;
-      if (x.allFinite() && vfkit::fuzz::certify_infeasible(p, y, &margin)) ++count[5];
+      if (x.allFinite() && vfkit::fuzz::certify_infeasible(p, y, &margin)) {
+        ++count[kProvedInfeasible];
+      }
       return;
     }
+    case vfkit::SolverStatus::unbounded:
+      CHECK(false, "%s: unbounded, but every problem here has a positive definite H", name.c_str());
+      return;
     case vfkit::SolverStatus::max_iterations: {
       CHECK(x.allFinite(), "%s: max_iterations with a non-finite x", name.c_str());
       const VectorX& vs = p.var_scale;

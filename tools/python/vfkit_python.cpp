@@ -126,6 +126,8 @@ py::dict step(PyController& self, const std::optional<VectorX>& q_in,
   out["solve_time_us"] = result.solve.solve_time_us;
   py::dict solver;
   solver["status"] = to_string(result.solve.status);
+  solver["reason"] =
+      result.solve.reason ? py::object(py::str(result.solve.reason)) : py::object(py::none());
   solver["iterations"] = result.solve.iterations;
   solver["kkt_residual"] = result.solve.kkt_residual;
   out["solver"] = solver;
@@ -269,6 +271,7 @@ py::dict benchmark(PyController& self, const std::optional<std::vector<std::stri
     double sum = 0.0;
     for (double v : times) sum += v;
     entry["status"] = to_string(info.status);
+    entry["reason"] = info.reason ? py::object(py::str(info.reason)) : py::object(py::none());
     entry["iterations"] = info.iterations;
     entry["objective"] = info.objective;
     entry["kkt_residual"] = info.kkt_residual;

@@ -35,6 +35,7 @@ int run(const Args& args) {
   VectorX x = VectorX::Zero(problem.shape.n());
   const SolveInfo info = solver->solve(problem, x);
   print_json({{"status", to_string(info.status)},
+              {"reason", info.reason ? Json(info.reason) : Json(nullptr)},
               {"x", to_json(x)},
               {"objective", info.objective},
               {"iterations", info.iterations},
@@ -51,9 +52,10 @@ const bool registered = register_command({
     "Solves min 0.5 x'Hx + g'x s.t. lbA <= Ax <= ubA, lb <= x <= ub from a dump\n"
     "{\"n\", \"m\", \"H\", \"g\", \"A\", \"lbA\", \"ubA\", \"lb\", \"ub\"} (infinite bounds as "
     "null or\n"
-    "|v| >= 1e20), as written by `vfkit step --dump-qp`. Prints JSON {status, x, objective,\n"
-    "iterations, kkt_residual, violation, solve_time_us}; status is one of optimal,\n"
-    "infeasible, max_iterations, numerical_error, invalid_input. Exits 0 if optimal, 1 for\n"
+    "|v| >= 1e20), as written by `vfkit step --dump-qp`. Prints JSON {status, reason, x,\n"
+    "objective, iterations, kkt_residual, violation, solve_time_us}; status is one of\n"
+    "optimal, infeasible, unbounded, max_iterations, numerical_error, invalid_input; reason\n"
+    "(or null) says what the solver found when it is not optimal. Exits 0 if optimal, 1 for\n"
     "any other status, 2 for a bad dump or option.\n\n"
     "example: vfkit step configs/port_and_path.json --dump-qp /tmp/cycle.json &&\n"
     "         vfkit qp solve /tmp/cycle.json --solver lsi\n",

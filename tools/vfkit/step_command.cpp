@@ -63,6 +63,7 @@ int run(const Args& args) {
       {"solve_time_us", result.solve.solve_time_us},
       {"solver",
        {{"status", to_string(result.solve.status)},
+        {"reason", result.solve.reason ? Json(result.solve.reason) : Json(nullptr)},
         {"iterations", result.solve.iterations},
         {"kkt_residual", result.solve.kkt_residual}}},
       {"problem",
@@ -83,7 +84,8 @@ const bool registered = register_command({
     "Builds the controller of fixture assembly FILE and runs one cycle (Steps 1-4 of the\n"
     "paper) at the assembly's q0 (or --q), with the user's wrench --input in the input frame\n"
     "(N, N m; default zero). Prints JSON: status, reason, dq, slack, objective,\n"
-    "solve_time_us, solver {status, iterations, kkt_residual}, and per fixture its nominal\n"
+    "solve_time_us, solver {status, reason, iterations, kkt_residual}, and per fixture its "
+    "nominal\n"
     "error, error after dq, constraint value (<= 0 holds), slack and objective terms.\n"
     "--dump-qp writes the cycle's QP in the dump format of `vfkit qp solve`.\n"
     "Exit status: 0 if the cycle succeeded, 1 if it held still, 2 for bad input.\n\n"

@@ -8,10 +8,11 @@
 
 namespace vfkit {
 
-/// The outcome of a solve; the same five words every solver reports (`vfkit qp solve`).
+/// The outcome of a solve; the same six words every solver reports (`vfkit qp solve`).
 enum class SolverStatus {
   optimal,          ///< converged; x satisfies the KKT conditions to the solver's tolerance
   infeasible,       ///< the constraints admit no x (detected, not guessed from a stall)
+  unbounded,        ///< feasible, but a direction of zero curvature and descent is unblocked
   max_iterations,   ///< the iteration or time budget ran out before convergence
   numerical_error,  ///< a factorisation failed, a value became non-finite, ...
   invalid_input,    ///< wrong sizes, NaN in the data, lb > ub, nonlinear rows unsupported
@@ -28,6 +29,9 @@ struct SolveInfo {
   double objective = 0.0;      ///< 0.5 x'Hx + g'x at the returned x
   double solve_time_us = 0.0;  ///< wall time of solve(), microseconds
   double kkt_residual = 0.0;   ///< infinity norm of the stationarity residual, if computed
+  /// For a status other than optimal, what the solver found (a static string, never freed;
+  /// nullptr when the status says all there is): which pivot failed, which cap was reached.
+  const char* reason = nullptr;
 };
 
 /// A solver plugin.
