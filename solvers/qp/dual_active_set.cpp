@@ -15,6 +15,18 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 // A new normal whose component outside the span of the active normals (in the metric of H) is
 // below this fraction of its length is treated as linearly dependent on them.
 constexpr double kDependence = 1e3 * kEps;
+// Proximal weight for a semidefinite H, relative to max_i H_ii (to 1 when H = 0): H + eps I has
+// a condition number of at most 1e6, and a direction of zero curvature moves by |g| / eps per
+// outer iteration, so it reaches the constraints that bound it in a few.
+constexpr double kProximalWeight = 1e-6;
+// Relative stationarity residual at which a slowly converging proximal iteration stops.
+constexpr double kProximalStationarity = 1e-10;
+// A step d of the proximal iteration has zero curvature when |H d|_inf is below this fraction
+// of max_i H_ii |d|_inf: the rounding level of the data (Maros-Meszaros Hessians have null
+// vectors to 1e-13), far below any curvature the proximal term could resolve.
+constexpr double kZeroCurvature = 1e-10;
+// A constraint side does not block a direction d when n'd >= -kRecession |d|_2 (unit n).
+constexpr double kRecession = 1e-9;
 
 bool is_lower_finite(double v) noexcept { return v > -kInfinity; }
 bool is_upper_finite(double v) noexcept { return v < kInfinity; }
@@ -121,6 +133,11 @@ void DualActiveSet::configure(int n, int m) {
   is_active_.assign(2 * m + 2 * n, 0);
   warm_ids_.assign(n, 0);
   warm_count_ = 0;
+  prox_.resize(ProblemShape{.n_dq = n, .n_slack = 0, .m_linear = m, .m_nonlinear = 0});
+  xk_ = VectorX::Zero(n);
+  xnext_ = VectorX::Zero(n);
+  hd_ = VectorX::Zero(n);
+  hot_valid_ = false;
   q_ = 0;
   nd_ = 0;
   neff_ = 0;
@@ -229,9 +246,9 @@ bool DualActiveSet::analyse(const Problem& p) noexcept {
   return true;
 }
 
-bool DualActiveSet::factorise(const Problem& p) noexcept {
+DualActiveSet::Factor DualActiveSet::factorise(const Problem& p) noexcept {
   jscale_ = 0.0;
-  if (nd_ == 0) return true;
+  if (nd_ == 0) return Factor::ok;
   auto Ld = L_.topLeftCorner(nd_, nd_);
   if (dense_prefix_) {
     Ld = p.H.topLeftCorner(nd_, nd_);
@@ -241,21 +258,24 @@ bool DualActiveSet::factorise(const Problem& p) noexcept {
   }
   double hmax = Ld.diagonal().cwiseAbs().maxCoeff();
   if (nd_ <= kSmallCholesky) {
-    if (!small_cholesky(Ld)) return false;
+    if (!small_cholesky(Ld)) return Factor::not_positive;
   } else {
     Eigen::Ref<MatrixX> Lr(Ld);
     Eigen::LLT<Eigen::Ref<MatrixX>> llt(Lr);
-    if (llt.info() != Eigen::Success) return false;
+    if (llt.info() != Eigen::Success) return Factor::not_positive;
   }
   // Strict convexity, relative to the scale of H: the smallest pivot must not be rounding noise.
   const double pmin = Ld.diagonal().minCoeff();
-  if (!(pmin * pmin > 1e2 * kEps * hmax)) return false;
-  for (int i = 0; i < nd_; ++i) gd_[i] = p.g[dense_idx_[i]];
+  if (!(pmin * pmin > 1e2 * kEps * hmax)) return Factor::rounding;
   inv_diag_.head(nd_) = Ld.diagonal().cwiseInverse();
   jscale_ = inv_diag_.head(nd_).maxCoeff();
   implicit_ = nd_ > opt_.explicit_inverse_max;
   inverse_ready_ = false;  // formed by cold_start() only if the hot start does not settle it
-  return true;
+  return Factor::ok;
+}
+
+void DualActiveSet::load_gradient(const Problem& p) noexcept {
+  for (int i = 0; i < nd_; ++i) gd_[i] = p.g[dense_idx_[i]];
 }
 
 void DualActiveSet::clear_working_set() noexcept {
@@ -739,6 +759,13 @@ bool DualActiveSet::warm_admissible(int id) const noexcept {
 // rotations. Otherwise (the active set changed, or W is linearly dependent) the state is left
 // for cold_start() and false returned.
 bool DualActiveSet::hot_start(const Problem& p) noexcept {
+  return hot_start_build(p) && hot_start_solve(p);
+}
+
+// The working set, V and the Cholesky factor of G = V'V of the hot start. They depend on the
+// factorisation and the constraints only, not on g: the proximal path re-solves with them.
+bool DualActiveSet::hot_start_build(const Problem& p) noexcept {
+  (void)p;
   const int m2 = 2 * m_;
   clear_working_set();
   for (int w = 0; w < nd_; ++w) wvar_[w] = dense_idx_[w];
@@ -806,6 +833,12 @@ bool DualActiveSet::hot_start(const Problem& p) noexcept {
     }
   }
 
+  return true;
+}
+
+// Multipliers and point of the hot start from hot_start_build()'s V and G, for the current g.
+bool DualActiveSet::hot_start_solve(const Problem& p) noexcept {
+  auto G = R_.topLeftCorner(q_, q_);
   // y = Leff^-1 g over the working coordinates (in z_), then u = G^-1 (b + V'y).
   auto y = z_.head(neff_);
   for (int i = 0; i < nd_; ++i) y[i] = gd_[i];
@@ -851,6 +884,46 @@ bool DualActiveSet::hot_start(const Problem& p) noexcept {
   }
   for (int i = nd_; i < neff_; ++i) x_[wvar_[i]] = w[i] / std::sqrt(sep_h_[wvar_[i]]);
 
+  // Iterative refinement on the working set: u came from the normal equations G u = b + V'y,
+  // whose rounding grows with cond(G) = cond(V)^2 (1e6 and more with the proximal H + eps I
+  // and rows of very different size), and equalities are not re-scanned below. Each step
+  // solves G du = -(N'x - b) and moves x by Leff^-T V du, which changes N'x by exactly G du.
+  // Residuals are relative to |b| + |x| (normalised units), as the cold path's tolerance.
+  const double tol = opt_.tolerance;
+  auto res = r_.head(q_);
+  for (int step = 0;; ++step) {
+    const double xn = x_norm();
+    double worst = 0.0;
+    for (int i = 0; i < q_; ++i) {
+      const double b = rhs(act_id_[i]);
+      res[i] = b - value(act_id_[i]);
+      worst = std::max(worst, std::abs(res[i]) / (std::abs(b) + xn + 1e-300));
+    }
+    if (worst <= 1e-2 * tol) break;
+    if (step == 2) {
+      if (worst > tol) return false;  // the cold path's orthogonal updates are accurate
+      break;
+    }
+    for (int c = 0; c < q_; ++c) {
+      res[c] /= G(c, c);
+      for (int r = c + 1; r < q_; ++r) res[r] -= G(r, c) * res[c];
+    }
+    for (int c = q_ - 1; c >= 0; --c) {
+      for (int r = c + 1; r < q_; ++r) res[c] -= G(r, c) * res[r];
+      res[c] /= G(c, c);
+    }
+    u += res;
+    w.setZero();
+    for (int i = 0; i < q_; ++i) w += res[i] * J_.col(i).head(neff_);
+    for (int r = nd_ - 1; r >= 0; --r) {
+      double v = w[r];
+      for (int k = r + 1; k < nd_; ++k) v -= L_(k, r) * w[k];
+      w[r] = v * inv_diag_[r];
+    }
+    if (nd_ > 0) xd_.head(nd_) += w.head(nd_);
+    for (int i = nd_; i < neff_; ++i) x_[wvar_[i]] += w[i] / std::sqrt(sep_h_[wvar_[i]]);
+  }
+
   // Primal feasibility: the cold path's own test, so the two paths accept the same points.
   return most_violated(true) < 0;
 }
@@ -863,7 +936,7 @@ void DualActiveSet::scatter_x(Eigen::Ref<VectorX> x) const noexcept {
 // ||Hx + g - sum_i u_i n_i||_inf in the problem's own units.
 double DualActiveSet::stationarity(const Problem& p, const Eigen::Ref<const VectorX>& x) noexcept {
   auto grad = grad_.head(n_);
-  if (dense_prefix_) {
+  if (dense_prefix_ && prox_eps_ == 0.0) {
     if (nd_ > 0) grad.head(nd_).noalias() = p.H.topLeftCorner(nd_, nd_) * x.head(nd_);
     for (int s = 0; s < n_sep_; ++s) grad[sep_list_[s]] = sep_h_[sep_list_[s]] * x[sep_list_[s]];
   } else {
@@ -884,42 +957,23 @@ double DualActiveSet::stationarity(const Problem& p, const Eigen::Ref<const Vect
   return grad.lpNorm<Eigen::Infinity>();
 }
 
-SolveInfo DualActiveSet::solve(const Problem& p, Eigen::Ref<VectorX> x) noexcept {
-  SolveInfo info;
-  problem_ = &p;
-  iterations_ = 0;
-  warm_used_ = false;
-  max_iter_ = opt_.max_iterations;
-  clear_working_set();
-
-  auto finish = [&](SolverStatus status) {
-    info.status = status;
-    info.iterations = iterations_;
-    problem_ = nullptr;
-    return info;
-  };
-
-  if (!analyse(p)) {
-    nd_ = 0;
-    neff_ = 0;
-    return finish(SolverStatus::infeasible);
-  }
-  if (!factorise(p)) {
-    neff_ = nd_;
-    return finish(SolverStatus::numerical_error);
-  }
+// The strictly convex solve from the current factorisation: the hot start, then the warm
+// start, then the cold start, with a proof of infeasibility from a warm start re-checked cold.
+// `warm` allows the previous active set (warm_ids_) to be used.
+DualActiveSet::Outcome DualActiveSet::active_set(const Problem& p, bool warm) noexcept {
   const int m2 = 2 * m_;
   hot_used_ = false;
-  if (opt_.warm_start && warm_count_ > 0 && hot_start(p)) {
-    hot_used_ = warm_used_ = true;
-    scatter_x(x);
-    info.kkt_residual = stationarity(p, x);
-    if (!x.allFinite()) {
-      warm_count_ = 0;
-      return finish(SolverStatus::numerical_error);
+  warm_used_ = false;
+  if (warm && warm_count_ > 0) {
+    // V and chol(G) of the previous hot start stay valid while the factorisation and the
+    // working set are unchanged (the proximal path changes g only).
+    const bool settled = hot_valid_ ? hot_start_solve(p) : hot_start(p);
+    if (settled) {
+      hot_used_ = warm_used_ = hot_valid_ = true;
+      return Outcome::ok;  // the active set (warm_ids_) is unchanged
     }
-    return finish(SolverStatus::optimal);  // the active set (warm_ids_) is unchanged
   }
+  hot_valid_ = false;
   cold_start(p);
 
   auto add_equalities = [&]() -> Outcome {
@@ -937,7 +991,7 @@ SolveInfo DualActiveSet::solve(const Problem& p, Eigen::Ref<VectorX> x) noexcept
   };
 
   Outcome outcome = add_equalities();
-  if (outcome == Outcome::ok && opt_.warm_start && warm_count_ > 0) {
+  if (outcome == Outcome::ok && warm && warm_count_ > 0) {
     const int q_eq = q_;
     for (int w = 0; w < warm_count_; ++w) {
       const int id = warm_ids_[w];
@@ -974,28 +1028,247 @@ SolveInfo DualActiveSet::solve(const Problem& p, Eigen::Ref<VectorX> x) noexcept
     outcome = add_equalities();
     if (outcome == Outcome::ok) outcome = iterate();
   }
+  return outcome;
+}
+
+// The inequalities of the optimal active set become the next solve's warm start.
+void DualActiveSet::keep_active_set() noexcept {
+  warm_count_ = 0;
+  for (int i = 0; i < q_; ++i)
+    if (!act_eq_[i]) warm_ids_[warm_count_++] = act_id_[i];
+}
+
+namespace {
+
+constexpr const char* kReasonNotConvex =
+    "H is not positive semidefinite: a Cholesky pivot of H + eps I (eps = 1e-6 max H_ii) is "
+    "not positive, so H has an eigenvalue below -eps (the problem is not convex)";
+constexpr const char* kReasonEmptyRow =
+    "a constraint can never hold: a row of zeros with a non-zero bound, or a lower bound of "
+    "+inf or an upper bound of -inf";
+constexpr const char* kReasonInfeasible =
+    "the constraints admit no x: a violated constraint is a non-negative combination of "
+    "active ones with the opposite sign";
+constexpr const char* kReasonIterations = "max_iterations active-set changes were reached";
+constexpr const char* kReasonProximal =
+    "max_proximal_iterations proximal-point iterations were reached before x stopped moving "
+    "(H is semidefinite with curvature near the proximal weight)";
+constexpr const char* kReasonStep =
+    "a step length or a curvature z'n was not finite (the data spans more than double "
+    "precision)";
+constexpr const char* kReasonNonFinite = "the solution has a non-finite entry";
+constexpr const char* kReasonUnbounded =
+    "the objective is unbounded below: a direction d with H d = 0 (to 1e-10 of max H_ii) and "
+    "g'd < 0 that no constraint blocks";
+
+}  // namespace
+
+// Along a step d with H d = 0 (to the rounding of the data: |H d|_inf <= kZeroCurvature
+// max H_ii |d|_inf) and (H x + g)'d < 0 at x = xnext_, the objective falls linearly. Returns
+// the largest t such that x + t d satisfies every constraint side that turns against d
+// (n'd < -kRecession |d|_2, unit n; sides nearly parallel to d are taken as not blocking), +inf
+// if none does (with a feasible x: a certificate that the problem is unbounded), or -1 if d is
+// not such a direction.
+double DualActiveSet::zero_curvature_ray(const Problem& p, const Eigen::Ref<const VectorX>& d,
+                                         const Eigen::Ref<const VectorX>& hd,
+                                         double hmax) const noexcept {
+  const double dinf = d.lpNorm<Eigen::Infinity>();
+  if (!(dinf > 0.0)) return -1.0;
+  if (!(hd.lpNorm<Eigen::Infinity>() <= kZeroCurvature * hmax * dinf)) return -1.0;
+  const double d2 = d.norm();
+  const double slope = p.g.dot(d) + xnext_.dot(hd);
+  if (!(slope < -kRecession * p.g.norm() * d2)) return -1.0;
+  const double tol = kRecession * d2;
+  double t = kInf;
+  auto limit = [&](double slack, double rate) {  // slack >= 0 shrinking at `rate` > 0 per t
+    if (rate > tol) t = std::min(t, std::max(0.0, slack) / rate);
+  };
+  for (int k = 0; k < m_; ++k) {
+    if (row_kind_[k] == kSkip) continue;
+    const double s = row_scale_[k];
+    const double ax = p.A.row(k).dot(xnext_) * s, ad = p.A.row(k).dot(d) * s;
+    if (is_lower_finite(p.lbA[k])) limit(ax - p.lbA[k] * s, -ad);
+    if (is_upper_finite(p.ubA[k])) limit(p.ubA[k] * s - ax, ad);
+  }
+  for (int j = 0; j < n_; ++j) {
+    if (is_lower_finite(p.lb[j])) limit(xnext_[j] - p.lb[j], -d[j]);
+    if (is_upper_finite(p.ub[j])) limit(p.ub[j] - xnext_[j], d[j]);
+  }
+  return t;
+}
+
+// Semidefinite H: proximal-point outer iterations (Rockafellar's method; DAQP's treatment of
+// semidefinite problems),
+//     x_k+1 = argmin 0.5 x'Hx + g'x + eps/2 |x - x_k|^2   over the same constraints,
+// each a strictly convex QP solved by the direct path on H + eps I (factorised once), warm
+// from the previous active set and, while the active set holds, by the hot start's V and G
+// alone. The KKT conditions of the subproblem are those of the original problem with the
+// stationarity residual eps (x_k+1 - x_k), so x_k+1 = x_k is exactly optimal; the iteration
+// stops when that residual is below 1e-2 tolerance (|g| + max H_ii |x|), or below 1e-10 of it
+// and no longer halving (rounding, or curvature far below eps). It starts from x_0 = 0, so
+// the answer does not depend on the caller's guess: among the solutions of an
+// equality-constrained problem it is the one of least norm (the component of x in
+// null(H) and null(A) never moves from 0).
+SolveInfo DualActiveSet::solve_proximal(const Problem& p, Eigen::Ref<VectorX> x,
+                                        SolveInfo info) noexcept {
+  int total_iterations = 0;
+  auto finish = [&](SolverStatus status, const char* reason) {
+    info.status = status;
+    info.reason = reason;
+    info.iterations = total_iterations;
+    problem_ = nullptr;
+    return info;
+  };
+  const double hmax = n_ > 0 ? p.H.diagonal().cwiseAbs().maxCoeff() : 0.0;
+  prox_eps_ = kProximalWeight * (hmax > 0.0 ? hmax : 1.0);
+  prox_.H = p.H;
+  prox_.H.diagonal().array() += prox_eps_;
+  prox_.A = p.A;
+  prox_.lbA = p.lbA;
+  prox_.ubA = p.ubA;
+  prox_.lb = p.lb;
+  prox_.ub = p.ub;
+  problem_ = &prox_;
+  clear_working_set();
+  // The same constraints as p, which analyse() has accepted already.
+  analyse(prox_);
+  neff_ = nd_;
+  if (factorise(prox_) != Factor::ok) {
+    warm_count_ = 0;
+    return finish(SolverStatus::numerical_error, kReasonNotConvex);
+  }
+  const double gmax = p.g.lpNorm<Eigen::Infinity>();
+  xk_.setZero();
+  bool warm = opt_.warm_start && warm_count_ > 0;
+  int unbounded_steps = 0;
+  double last_step = std::numeric_limits<double>::infinity();
+  for (prox_iterations_ = 1;; ++prox_iterations_) {
+    prox_.g = p.g - prox_eps_ * xk_;
+    load_gradient(prox_);
+    iterations_ = 0;
+    const Outcome outcome = active_set(prox_, warm);
+    total_iterations += iterations_;
+    if (outcome != Outcome::ok) {
+      scatter_x(x);
+      warm_count_ = 0;
+      hot_valid_ = false;
+      switch (outcome) {
+        case Outcome::infeasible:
+          return finish(SolverStatus::infeasible, kReasonInfeasible);
+        case Outcome::max_iterations:
+          return finish(SolverStatus::max_iterations, kReasonIterations);
+        case Outcome::ok:
+        case Outcome::numerical_error:
+          break;
+      }
+      return finish(SolverStatus::numerical_error, kReasonStep);
+    }
+    if (!hot_used_) keep_active_set();
+    warm = true;
+    scatter_x(xnext_);
+    // xk_ becomes the step d = x_k+1 - x_k, hd_ its curvature H d.
+    xk_ = xnext_ - xk_;
+    hd_.noalias() = p.H * xk_;
+    const double step = xk_.lpNorm<Eigen::Infinity>();
+    const double xmax = xnext_.lpNorm<Eigen::Infinity>();
+    if (!std::isfinite(step) || !std::isfinite(xmax)) {
+      warm_count_ = 0;
+      return finish(SolverStatus::numerical_error, kReasonNonFinite);
+    }
+    // Converged: the residual eps |d| is below 1e-2 tolerance of the gradient's scale, or
+    // below kProximalStationarity of it and no longer halving: the rounding floor, or a
+    // curvature lambda far below eps (rate eps / (eps + lambda)), where the objective still to
+    // gain along d, about residual^2 / (2 lambda), is negligible for any lambda above the
+    // zero-curvature level (along a direction of zero curvature the next centre jumps, see
+    // below).
+    const double residual = prox_eps_ * step, scale = gmax + hmax * xmax;
+    if (residual <= 1e-2 * opt_.tolerance * scale ||
+        (residual <= kProximalStationarity * scale && step > 0.5 * last_step)) {
+      break;
+    }
+    last_step = step;
+    // A step of zero curvature and descent: the objective is linear along it, so the next
+    // centre is where the ray meets the first constraint that blocks it (a proximal step
+    // covers only |g| / eps of it, and a slope of 1e-14 would need millions of iterations).
+    // No blocking constraint on two steps in a row (the first may still be the transient
+    // towards the ray): unbounded.
+    const double ray = zero_curvature_ray(p, xk_, hd_, hmax);
+    unbounded_steps = ray == kInf ? unbounded_steps + 1 : 0;
+    if (unbounded_steps >= 2) {
+      x = xnext_;
+      warm_count_ = 0;
+      return finish(SolverStatus::unbounded, kReasonUnbounded);
+    }
+    if (prox_iterations_ >= opt_.max_proximal_iterations) {
+      x = xnext_;
+      warm_count_ = 0;
+      return finish(SolverStatus::max_iterations, kReasonProximal);
+    }
+    if (ray > 0.0 && ray < kInf) {
+      xk_ = xnext_ + ray * xk_;
+    } else {
+      xk_ = xnext_;
+    }
+  }
+  x = xnext_;
+  info.kkt_residual = stationarity(p, x);
+  return finish(SolverStatus::optimal, nullptr);
+}
+
+SolveInfo DualActiveSet::solve(const Problem& p, Eigen::Ref<VectorX> x) noexcept {
+  SolveInfo info;
+  problem_ = &p;
+  iterations_ = 0;
+  warm_used_ = false;
+  hot_used_ = false;
+  hot_valid_ = false;
+  prox_iterations_ = 0;
+  prox_eps_ = 0.0;
+  max_iter_ = opt_.max_iterations;
+  clear_working_set();
+
+  auto finish = [&](SolverStatus status, const char* reason) {
+    info.status = status;
+    info.reason = reason;
+    info.iterations = iterations_;
+    problem_ = nullptr;
+    return info;
+  };
+
+  if (!analyse(p)) {
+    nd_ = 0;
+    neff_ = 0;
+    return finish(SolverStatus::infeasible, kReasonEmptyRow);
+  }
+  neff_ = nd_;
+  // A pivot that is not positive or at the rounding level of H: semidefinite (or not convex,
+  // which the proximal path's factorisation of H + eps I tells apart).
+  if (factorise(p) != Factor::ok) return solve_proximal(p, x, info);
+  load_gradient(p);
+  const Outcome outcome = active_set(p, opt_.warm_start);
 
   scatter_x(x);
   switch (outcome) {
     case Outcome::ok: {
       info.kkt_residual = stationarity(p, x);
-      warm_count_ = 0;
-      for (int i = 0; i < q_; ++i)
-        if (!act_eq_[i]) warm_ids_[warm_count_++] = act_id_[i];
-      if (!x.allFinite()) return finish(SolverStatus::numerical_error);
-      return finish(SolverStatus::optimal);
+      if (!hot_used_) keep_active_set();
+      if (!x.allFinite()) {
+        warm_count_ = 0;
+        return finish(SolverStatus::numerical_error, kReasonNonFinite);
+      }
+      return finish(SolverStatus::optimal, nullptr);
     }
     case Outcome::infeasible:
       warm_count_ = 0;
-      return finish(SolverStatus::infeasible);
+      return finish(SolverStatus::infeasible, kReasonInfeasible);
     case Outcome::max_iterations:
       warm_count_ = 0;
-      return finish(SolverStatus::max_iterations);
+      return finish(SolverStatus::max_iterations, kReasonIterations);
     case Outcome::numerical_error:
       break;
   }
   warm_count_ = 0;
-  return finish(SolverStatus::numerical_error);
+  return finish(SolverStatus::numerical_error, kReasonStep);
 }
 
 }  // namespace vfkit::qp

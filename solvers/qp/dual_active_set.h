@@ -1,9 +1,11 @@
 #pragma once
 /// @file dual_active_set.h
-/// Goldfarb-Idnani dual active-set method for small dense strictly convex QPs
+/// Goldfarb-Idnani dual active-set method for small dense convex QPs
 ///
 ///     min 0.5 x'Hx + g'x   s.t.  lbA <= A x <= ubA,  lb <= x <= ub,
 ///
+/// with H positive definite (the direct path) or only semidefinite (proximal-point outer
+/// iterations around the same method, see README.md), and
 /// with the structure of vfkit's problems exploited (see README.md for the derivation):
 ///  - every constraint (a side of a row, a side of a bound) is normalised to unit length, so
 ///    violations, tolerances and step tests are relative and the same at 1e-3 (radians) scale
@@ -20,7 +22,7 @@
 ///    that fails, the set is re-added to the Goldfarb-Idnani working set as equalities, with a
 ///    cold fallback if the multipliers it yields are not dual feasible.
 ///
-/// configure() allocates everything; solve() allocates nothing.
+/// configure() allocates everything; solve() allocates nothing, on either path.
 
 #include <vector>
 
@@ -36,6 +38,8 @@ struct DualActiveSetOptions {
   /// Largest dense block whose J = L^-T is formed explicitly; above it J = L^-T Q is kept as Q
   /// and L^-T applied by triangular solves, saving the n^3/3 flops of the inverse.
   int explicit_inverse_max = 48;
+  /// Most proximal-point outer iterations of one solve with a semidefinite H.
+  int max_proximal_iterations = 1000;
 };
 
 class DualActiveSet {
@@ -56,16 +60,31 @@ class DualActiveSet {
   bool last_warm_started() const noexcept { return warm_used_; }
   /// The last solve was settled by the hot start (the previous active set was optimal).
   bool last_hot_started() const noexcept { return hot_used_; }
+  /// Proximal-point outer iterations of the last solve (0: H was positive definite).
+  int last_proximal_iterations() const noexcept { return prox_iterations_; }
+  /// The proximal weight eps of the last solve (0: H was positive definite).
+  double last_proximal_weight() const noexcept { return prox_eps_; }
 
  private:
   enum class Outcome { ok, infeasible, max_iterations, numerical_error };
   enum Kind : char { kNormal = 0, kEquality = 1, kSkip = 2 };
+  /// factorise(): H_DD = L L' with every pivot well above rounding; a pivot that is not
+  /// positive; a positive pivot at the rounding level of H (semidefinite to rounding).
+  enum class Factor { ok, not_positive, rounding };
 
   // Problem set-up for this call.
   bool analyse(const Problem& p) noexcept;
-  bool factorise(const Problem& p) noexcept;
+  Factor factorise(const Problem& p) noexcept;
+  void load_gradient(const Problem& p) noexcept;
   void cold_start(const Problem& p) noexcept;
   bool hot_start(const Problem& p) noexcept;
+  bool hot_start_build(const Problem& p) noexcept;
+  bool hot_start_solve(const Problem& p) noexcept;
+  Outcome active_set(const Problem& p, bool warm) noexcept;
+  void keep_active_set() noexcept;
+  SolveInfo solve_proximal(const Problem& p, Eigen::Ref<VectorX> x, SolveInfo info) noexcept;
+  double zero_curvature_ray(const Problem& p, const Eigen::Ref<const VectorX>& d,
+                            const Eigen::Ref<const VectorX>& hd, double hmax) const noexcept;
   bool warm_admissible(int id) const noexcept;
   bool working_normal(int id, Eigen::Ref<VectorX> v) noexcept;
   void clear_working_set() noexcept;
@@ -145,6 +164,16 @@ class DualActiveSet {
   bool dependent_ = false;
   bool implicit_ = false;       // J_ holds Q and L^-T is applied on the fly
   bool inverse_ready_ = false;  // scratch_ holds L^-1 for this solve
+
+  // Proximal path (semidefinite H): prox_ holds min 0.5 x'(H + eps I)x + (g - eps x_k)'x
+  // over the same constraints, sized by configure().
+  Problem prox_;
+  VectorX xk_;     // n: the proximal centre x_k
+  VectorX xnext_;  // n: the outer iterate x_k+1
+  VectorX hd_;     // n: H (x_k+1 - x_k), the curvature of the step
+  double prox_eps_ = 0.0;
+  int prox_iterations_ = 0;
+  bool hot_valid_ = false;  // J_'s first q_ columns and R_ hold the hot start's V and chol(G)
 
   // Warm start.
   std::vector<int> warm_ids_;

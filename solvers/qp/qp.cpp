@@ -16,6 +16,7 @@ struct QpParams {
   bool warm_start = true;
   bool exploit_structure = true;
   int explicit_inverse_max = 48;
+  int max_proximal_iterations = 1000;
 
   static void describe(ParamSchema<QpParams>& s) {
     s.add("max_iterations", &QpParams::max_iterations,
@@ -43,6 +44,13 @@ struct QpParams {
                           "triangular solves, saving the n^3/3 flops of the inverse",
            .min = 0,
            .max = 1e6});
+    s.add("max_proximal_iterations", &QpParams::max_proximal_iterations,
+          {.unit = "1",
+           .description = "most proximal-point outer iterations of one solve when H is only "
+                          "positive semidefinite (each a strictly convex solve on H + eps I, "
+                          "eps = 1e-6 max H_ii); reaching it returns max_iterations",
+           .min = 1,
+           .max = 1e7});
   }
 };
 
@@ -53,7 +61,8 @@ class QpSolver final : public Solver {
              .tolerance = params.tolerance,
              .warm_start = params.warm_start,
              .exploit_structure = params.exploit_structure,
-             .explicit_inverse_max = params.explicit_inverse_max}) {}
+             .explicit_inverse_max = params.explicit_inverse_max,
+             .max_proximal_iterations = params.max_proximal_iterations}) {}
 
   bool supports_nonlinear() const noexcept override { return false; }
   void reset() noexcept override { qp_.reset(); }
@@ -79,4 +88,5 @@ class QpSolver final : public Solver {
 }  // namespace vfkit
 
 VFKIT_SOLVER_PLUGIN(vfkit::QpSolver, vfkit::QpParams,
-                    "Dense dual active-set QP (Goldfarb-Idnani) exploiting slack structure")
+                    "Dense dual active-set QP (Goldfarb-Idnani) exploiting slack structure; "
+                    "proximal-point iterations for semidefinite H")

@@ -2,12 +2,14 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "allocation_counter.h"
 #include "conformance_suite.h"
 #include "dual_active_set.h"
+#include "maros_meszaros.h"
 #include "vfkit/errors.h"
 #include "vfkit/plugin_registry.h"
 #include "vfkit/qp_dump.h"
@@ -61,9 +63,15 @@ TEST(Qp, RejectsBadParametersWithTheirName) {
 
 TEST(Qp, SolveAllocatesNothing) {
   PluginRegistry registry;
-  for (const Problem& p :
-       {make_hard_one_frame(16, 4u), make_soft_two_frame(16, 5u), make_soft_two_frame(32, 6u),
-        make_chain(100, 32, 7u), conformance::without_slack_links(make_soft_two_frame(16, 8u))}) {
+  std::vector<Problem> problems = {make_hard_one_frame(16, 4u), make_soft_two_frame(16, 5u),
+                                   make_soft_two_frame(32, 6u), make_chain(100, 32, 7u),
+                                   conformance::without_slack_links(make_soft_two_frame(16, 8u))};
+  // Semidefinite H (the proximal path): small, with slacks, and above explicit_inverse_max.
+  for (const auto& c : conformance::maros_meszaros_cases()) {
+    if (c.name == "HS53" || c.name == "QAFIRO" || c.name == "CVXQP1_S")
+      problems.push_back(c.problem);
+  }
+  for (const Problem& p : problems) {
     for (const Json& params : {Json{{"warm_start", true}}, Json{{"warm_start", false}},
                                Json{{"explicit_inverse_max", 0}}}) {
       const bool warm = params.value("warm_start", true);
@@ -109,7 +117,7 @@ TEST(Qp, IterationCapReturnsMaxIterationsNotOptimal) {
   EXPECT_EQ(solver->solve(p, x).status, SolverStatus::max_iterations);
 }
 
-TEST(Qp, NonConvexHessianIsANumericalError) {
+TEST(Qp, NonConvexHessianIsANumericalErrorThatSaysSo) {
   PluginRegistry registry;
   auto solver = make_qp(registry);
   Problem p;
@@ -120,7 +128,149 @@ TEST(Qp, NonConvexHessianIsANumericalError) {
   p.ub.setConstant(1.0);
   solver->configure(p.shape);
   VectorX x = VectorX::Zero(2);
-  EXPECT_EQ(solver->solve(p, x).status, SolverStatus::numerical_error);
+  const SolveInfo info = solver->solve(p, x);
+  EXPECT_EQ(info.status, SolverStatus::numerical_error);
+  ASSERT_NE(info.reason, nullptr);
+  EXPECT_NE(std::string(info.reason).find("not positive semidefinite"), std::string::npos)
+      << info.reason;
+}
+
+// The Maros-Meszaros subset (tests/data/maros_meszaros, certified references): every problem,
+// the 10 with a semidefinite H included, to 1e-9 of the certified objective and 1e-9
+// feasibility relative to each row's scale, with an independent KKT certificate (NNLS
+// multipliers) whose duality gap is below 1e-9; cold from x = 0 and again from x = 1 with the
+// solver's warm-start state, in each qp setting.
+class QpMarosMeszaros : public ::testing::TestWithParam<std::size_t> {};
+
+TEST_P(QpMarosMeszaros, SolvesToTheCertifiedReference) {
+  const conformance::MarosMeszarosCase& c = conformance::maros_meszaros_cases().at(GetParam());
+  PluginRegistry registry;
+  for (const Json& params :
+       {Json::object(), Json{{"exploit_structure", false}, {"warm_start", false}},
+        Json{{"explicit_inverse_max", 0}}}) {
+    SCOPED_TRACE(params.dump());
+    auto solver = make_qp(registry, params);
+    solver->configure(c.problem.shape);
+    for (const double start : {0.0, 1.0}) {
+      SCOPED_TRACE(start == 0.0 ? "cold from x = 0" : "again from x = 1");
+      VectorX x = VectorX::Constant(c.problem.shape.n(), start);
+      const SolveInfo info = solver->solve(c.problem, x);
+      ASSERT_EQ(info.status, SolverStatus::optimal)
+          << to_string(info.status) << ": " << (info.reason ? info.reason : "");
+      const conformance::MarosMeszarosError e = conformance::maros_meszaros_error(c, x);
+      EXPECT_LE(e.objective, 1e-9) << "objective " << info.objective << " vs " << c.objective_ref;
+      EXPECT_LE(e.feasibility, 1e-9);
+      EXPECT_LE(e.kkt.gap, 1e-9) << e.kkt.active << " active";
+      EXPECT_LE(e.kkt.stationarity, 1e-8) << e.kkt.active << " active";
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Set, QpMarosMeszaros, ::testing::Range<std::size_t>(0, 20),
+                         [](const ::testing::TestParamInfo<std::size_t>& info) {
+                           return conformance::maros_meszaros_cases().at(info.param).name;
+                         });
+
+TEST(Qp, MarosMeszarosSetHasTwentyProblemsTenSemidefinite) {
+  const auto& cases = conformance::maros_meszaros_cases();
+  ASSERT_EQ(cases.size(), 20u);
+  int semidefinite = 0;
+  for (const auto& c : cases) semidefinite += c.semidefinite ? 1 : 0;
+  EXPECT_EQ(semidefinite, 10);
+}
+
+// The positive-definite problems take the direct path (no proximal iteration), the
+// semidefinite ones the proximal path.
+TEST(DualActiveSet, ProximalIterationsOnlyForASemidefiniteHessian) {
+  for (const conformance::MarosMeszarosCase& c : conformance::maros_meszaros_cases()) {
+    SCOPED_TRACE(c.name);
+    qp::DualActiveSet s;
+    s.configure(c.problem.shape.n(), c.problem.shape.m_linear);
+    VectorX x = VectorX::Zero(c.problem.shape.n());
+    ASSERT_EQ(s.solve(c.problem, x).status, SolverStatus::optimal);
+    if (c.semidefinite) {
+      EXPECT_GT(s.last_proximal_iterations(), 0);
+    } else {
+      EXPECT_EQ(s.last_proximal_iterations(), 0);
+    }
+  }
+}
+
+// H = [1 1; 1 1] (rank 1), g = -(2, 2): every x with x_0 + x_1 = 2 is optimal. The answer is
+// the one of least norm, (1, 1), whatever the guess, to the rounding of a solve with H + eps I
+// (condition 2e6: 1e-9 along the null direction); with the bound x_0 <= 0.25 it is optimal
+// (x_0 + x_1 = 2, x_0 <= 0.25).
+TEST(DualActiveSet, SemidefiniteHessianGivesTheLeastNormSolution) {
+  Problem p;
+  p.resize(ProblemShape{.n_dq = 2, .n_slack = 0, .m_linear = 0, .m_nonlinear = 0});
+  p.H << 1.0, 1.0, 1.0, 1.0;
+  p.g << -2.0, -2.0;
+  for (const qp::DualActiveSetOptions options :
+       {qp::DualActiveSetOptions{}, qp::DualActiveSetOptions{.exploit_structure = false},
+        qp::DualActiveSetOptions{.explicit_inverse_max = 0}}) {
+    qp::DualActiveSet s(options);
+    s.configure(2, 0);
+    p.ub.setConstant(kInfinity);
+    for (const VectorX& guess : {VectorX(VectorX::Zero(2)), VectorX(VectorX::Constant(2, 5.0))}) {
+      VectorX x = guess;
+      const SolveInfo info = s.solve(p, x);
+      ASSERT_EQ(info.status, SolverStatus::optimal);
+      EXPECT_NEAR(x[0] + x[1], 2.0, 1e-14);
+      EXPECT_NEAR(x[0] - x[1], 0.0, 1e-9);
+      EXPECT_NEAR(info.kkt_residual, 0.0, 1e-12);
+      EXPECT_GT(s.last_proximal_iterations(), 0);
+    }
+    p.ub[0] = 0.25;
+    VectorX x = VectorX::Zero(2);
+    ASSERT_EQ(s.solve(p, x).status, SolverStatus::optimal);
+    EXPECT_NEAR(x[0] + x[1], 2.0, 1e-14);
+    EXPECT_LE(x[0], 0.25 + 1e-15);
+  }
+}
+
+// A direction of zero curvature and descent that no constraint blocks is "unbounded"; the same
+// direction blocked by a row far away is an optimum on that row.
+TEST(DualActiveSet, UnblockedZeroCurvatureDescentIsUnbounded) {
+  Problem p;
+  p.resize(ProblemShape{.n_dq = 3, .n_slack = 0, .m_linear = 1, .m_nonlinear = 0});
+  p.H.diagonal() << 1.0, 0.0, 0.0;  // x_1, x_2 have no curvature
+  p.g << -1.0, -1.0, 0.0;           // descent along +x_1
+  p.A << 0.0, 1.0, 1.0;             // x_1 + x_2 >= -1: does not block +x_1
+  p.lbA << -1.0;
+  p.ubA << kInfinity;
+  p.lb.setConstant(-10.0);
+  p.ub << 10.0, kInfinity, 10.0;
+  for (const qp::DualActiveSetOptions options :
+       {qp::DualActiveSetOptions{}, qp::DualActiveSetOptions{.exploit_structure = false}}) {
+    qp::DualActiveSet s(options);
+    s.configure(3, 1);
+    VectorX x = VectorX::Zero(3);
+    const SolveInfo info = s.solve(p, x);
+    EXPECT_EQ(info.status, SolverStatus::unbounded);
+    ASSERT_NE(info.reason, nullptr);
+    EXPECT_NE(std::string(info.reason).find("unbounded"), std::string::npos);
+    EXPECT_LE(p.linear_violation(x), 1e-9) << "the ray starts at a feasible point";
+  }
+  p.ubA << 1e6;  // x_1 + x_2 <= 1e6 now blocks it: x = (1, 1e6 + 10, -10)
+  qp::DualActiveSet s;
+  s.configure(3, 1);
+  VectorX x = VectorX::Zero(3);
+  ASSERT_EQ(s.solve(p, x).status, SolverStatus::optimal);
+  EXPECT_NEAR(x[0], 1.0, 1e-9);
+  EXPECT_NEAR(x[1], 1e6 + 10.0, 1e-6);
+  EXPECT_NEAR(x[2], -10.0, 1e-9);
+  // A linear program (H = 0): min -x_0 s.t. x_0 >= 0 is unbounded, with x_0 <= 3 it is x_0 = 3.
+  Problem lp;
+  lp.resize(ProblemShape{.n_dq = 1, .n_slack = 0, .m_linear = 0, .m_nonlinear = 0});
+  lp.g << -1.0;
+  lp.lb << 0.0;
+  qp::DualActiveSet l;
+  l.configure(1, 0);
+  VectorX y = VectorX::Zero(1);
+  EXPECT_EQ(l.solve(lp, y).status, SolverStatus::unbounded);
+  lp.ub << 3.0;
+  ASSERT_EQ(l.solve(lp, y).status, SolverStatus::optimal);
+  EXPECT_DOUBLE_EQ(y[0], 3.0);
 }
 
 // A slowly varying 1 kHz sequence: the warm-started solver must return the cold answers and

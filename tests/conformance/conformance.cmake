@@ -9,6 +9,10 @@ if(NOT TARGET GTest::gtest)
 endif()
 add_library(vfkit_conformance STATIC
   ${CMAKE_CURRENT_LIST_DIR}/qp_problems.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/conformance_suite.cpp)
+  ${CMAKE_CURRENT_LIST_DIR}/conformance_suite.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/maros_meszaros.cpp)
 target_include_directories(vfkit_conformance PUBLIC ${CMAKE_CURRENT_LIST_DIR})
+# The Maros-Meszaros problems (maros_meszaros.h) are read from the source tree.
+target_compile_definitions(vfkit_conformance PRIVATE
+  VFKIT_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 target_link_libraries(vfkit_conformance PUBLIC vfkit::core GTest::gtest)
