@@ -32,6 +32,33 @@ struct LsiParams {
   }
 };
 
+// Proximal weight for a semidefinite H, relative to max_i H_ii (to 1 when H = 0), and the most
+// outer iterations (see README.md: each is one LSI solve on H + eps I).
+constexpr double kProximalWeight = 1e-6;
+constexpr int kMaxProximal = 200;
+// Convergence of the proximal iteration: the stationarity residual eps |x_k+1 - x_k|_inf of the
+// original problem below this fraction of |g|_inf + max H_ii |x|_inf.
+constexpr double kProximalTolerance = 1e-12;
+// A Farkas vector y >= 0 (sum 1, unit normals) proves infeasibility when y'h > 0 and |G'y|
+// times the problem's size is below this fraction of y'h (see infeasibility_certified()).
+constexpr double kFarkas = 1e-6;
+
+constexpr const char* kReasonNotConvex =
+    "H is not positive semidefinite: a Cholesky pivot of H + eps I (eps = 1e-6 max H_ii) is "
+    "not positive (the problem is not convex)";
+constexpr const char* kReasonUncertified =
+    "NNLS found no feasible point but its Farkas vector does not prove infeasibility "
+    "(rounding)";
+constexpr const char* kReasonViolates =
+    "the point NNLS gives violates a constraint by more than 1e-7 of its scale (NNLS stopped "
+    "short)";
+constexpr const char* kReasonIterations = "the NNLS iteration cap was reached";
+constexpr const char* kReasonProximal =
+    "200 proximal-point iterations were reached before x stopped moving (semidefinite H)";
+constexpr const char* kReasonUnbounded =
+    "the objective is unbounded below: a direction d with H d = 0 and g'd < 0 that no "
+    "constraint blocks";
+
 class LsiSolver final : public Solver {
  public:
   explicit LsiSolver(const LsiParams& params) : params_(params) {}
@@ -45,7 +72,12 @@ class LsiSolver final : public Solver {
     L_ = MatrixX::Zero(n_, n_);
     E_ = MatrixX::Zero(n_ + 1, nc);
     h_ = VectorX::Zero(nc);
+    h0_ = VectorX::Zero(nc);
+    norm_ = VectorX::Zero(nc);
     f_ = VectorX::Zero(n_);
+    gk_ = VectorX::Zero(n_);
+    xk_ = VectorX::Zero(n_);
+    hd_ = VectorX::Zero(n_);
     u_ = VectorX::Zero(nc);
     w_ = VectorX::Zero(nc);
     z_ = VectorX::Zero(n_ + 1);
@@ -56,80 +88,257 @@ class LsiSolver final : public Solver {
     list_.assign(static_cast<std::size_t>(nc), 0);
   }
 
+  // Calls visit(i, index, sign, h_i) for one-sided constraint i, G_i x >= h_i, in the order of
+  // the columns of E: the finite sides of the rows (index = row k, G_i = sign a_k'), then of
+  // the bounds (index = m + j, G_i = sign e_j').
+  template <typename F>
+  void for_each_side(const Problem& p, F&& visit) const noexcept {
+    int i = 0;
+    for (int k = 0; k < m_; ++k) {
+      if (p.lbA[k] > -kInfinity) visit(i++, k, +1.0, p.lbA[k]);
+      if (p.ubA[k] < kInfinity) visit(i++, k, -1.0, -p.ubA[k]);
+    }
+    for (int j = 0; j < n_; ++j) {
+      if (p.lb[j] > -kInfinity) visit(i++, m_ + j, +1.0, p.lb[j]);
+      if (p.ub[j] < kInfinity) visit(i++, m_ + j, -1.0, -p.ub[j]);
+    }
+  }
+
   SolveInfo do_solve(const Problem& p, Eigen::Ref<VectorX> x) noexcept override {
     SolveInfo info;
     const int n = n_;
-    // H = L L' = R'R with R = L': 0.5 x'Hx + g'x = 0.5 ||R x - f||^2 + const, f = -L^-1 g.
-    L_ = p.H;
-    Eigen::LLT<Eigen::Ref<MatrixX>> llt(L_);
-    if (llt.info() != Eigen::Success) {
-      info.status = SolverStatus::numerical_error;
+    auto fail = [&](SolverStatus status, const char* reason) -> SolveInfo& {
+      info.status = status;
+      info.reason = reason;
       return info;
-    }
-    auto L = L_.triangularView<Eigen::Lower>();
-    f_ = -p.g;
-    L.solveInPlace(f_);
-
-    // One-sided constraints G x >= h as columns of E (normals) and entries of h.
-    int nc = 0;
-    auto push = [&](auto normal, double rhs) {
-      E_.col(nc).head(n) = normal;
-      h_[nc] = rhs;
-      ++nc;
     };
-    for (int k = 0; k < m_; ++k) {
-      if (p.lbA[k] > -kInfinity) push(p.A.row(k).transpose(), p.lbA[k]);
-      if (p.ubA[k] < kInfinity) push(-p.A.row(k).transpose(), -p.ubA[k]);
-    }
-    for (int j = 0; j < n; ++j) {
-      if (p.lb[j] > -kInfinity) push(VectorX::Unit(n, j), p.lb[j]);
-      if (p.ub[j] < kInfinity) push(-VectorX::Unit(n, j), -p.ub[j]);
-    }
     if (p.lbA.size() > 0 && (p.lbA.array() >= kInfinity).any()) return infeasible(info);
     if (p.ubA.size() > 0 && (p.ubA.array() <= -kInfinity).any()) return infeasible(info);
+    // H = L L' = R'R with R = L': 0.5 x'Hx + g'x = 0.5 ||R x - f||^2 + const, f = -L^-1 g.
+    // A pivot at the rounding level of H is tried as it stands first (an ill-conditioned but
+    // definite H usually solves); if that does not end optimal or certified infeasible, and
+    // whenever a pivot is not positive, H is semidefinite for this method: every solve is
+    // then on H + eps I, with proximal outer iterations.
+    const double hmax = n > 0 ? p.H.diagonal().cwiseAbs().maxCoeff() : 0.0;
+    eps_ = 0.0;
+    L_ = p.H;
+    const Factor factor = factorise(hmax);
+    if (factor != Factor::not_positive) {
+      solve_factored(p, x, hmax, info);
+      if (factor == Factor::ok || info.status == SolverStatus::optimal ||
+          info.status == SolverStatus::infeasible) {
+        return info;
+      }
+      info = SolveInfo{};
+    }
+    eps_ = kProximalWeight * (hmax > 0.0 ? hmax : 1.0);
+    L_ = p.H;
+    L_.diagonal().array() += eps_;
+    if (factorise(0.0) != Factor::ok) return fail(SolverStatus::numerical_error, kReasonNotConvex);
+    solve_factored(p, x, hmax, info);
+    return info;
+  }
 
+  // The LSI solve with the factor in L_ (of H + eps_ I): one pass when eps_ = 0, proximal
+  // outer iterations otherwise. Fills info.
+  void solve_factored(const Problem& p, Eigen::Ref<VectorX> x, double hmax,
+                      SolveInfo& info) noexcept {
+    const int n = n_;
+    auto fail = [&](SolverStatus status, const char* reason) {
+      info.status = status;
+      info.reason = reason;
+    };
+    auto L = L_.triangularView<Eigen::Lower>();
+
+    // One-sided constraints G x >= h as columns of E (normals) and entries of h0.
+    int nc = 0;
+    for_each_side(p, [&](int i, int index, double sign, double rhs) {
+      if (index < m_) {
+        E_.col(i).head(n) = sign * p.A.row(index).transpose();
+      } else {
+        E_.col(i).head(n).setZero();
+        E_(index - m_, i) = sign;
+      }
+      h0_[i] = rhs;
+      nc = i + 1;
+    });
     // LDP in z = R x - f:  min ||z||  s.t.  G R^-1 z >= h - G R^-1 f.  Column i of E becomes
-    // L^-1 G_i' (= (G_i R^-1)'); each column is normalised and the right-hand sides scaled
-    // by their largest magnitude, so the NNLS below sees unit-scale data at any problem scale.
+    // L^-1 G_i' (= (G_i R^-1)'), normalised (norm_ keeps its length; 0 for a zero normal).
     auto G = E_.topLeftCorner(n, nc);
     L.solveInPlace(G);
-    double sigma = 0.0;
     for (int i = 0; i < nc; ++i) {
-      h_[i] -= G.col(i).dot(f_);
-      const double norm = G.col(i).norm();
-      if (norm == 0.0) {
-        if (h_[i] > 0.0) return infeasible(info);
-        h_[i] = 0.0;
+      norm_[i] = G.col(i).norm();
+      if (norm_[i] == 0.0) {
+        if (h0_[i] > 0.0) {
+          infeasible(info);
+          return;
+        }
         continue;
       }
-      G.col(i) /= norm;
-      h_[i] /= norm;
-      sigma = std::max(sigma, std::abs(h_[i]));
+      G.col(i) /= norm_[i];
     }
-    if (sigma == 0.0) sigma = 1.0;
-    E_.row(n).head(nc) = h_.head(nc).transpose() / sigma;
 
-    // LDP -> NNLS:  min ||E u - e_{n+1}||, u >= 0.  With r = E u - e_{n+1}, the problem is
-    // infeasible iff r = 0, else z = -r_{1..n} / r_{n+1}.
     const int max_iterations = params_.max_iterations > 0 ? params_.max_iterations : 3 * nc + 10;
-    const NnlsOutcome outcome = nnls(nc, max_iterations, info.iterations);
-    if (outcome == NnlsOutcome::max_iterations) {
-      info.status = SolverStatus::max_iterations;
-      return info;
+    const double gmax = p.g.lpNorm<Eigen::Infinity>();
+    xk_.setZero();
+    int unbounded_steps = 0;
+    for (int outer = 1;; ++outer) {
+      gk_ = p.g - eps_ * xk_;
+      const SolverStatus status = solve_ldp(p, nc, max_iterations, info, x);
+      if (status != SolverStatus::optimal) return;
+      if (eps_ == 0.0) break;
+      // Proximal path: xk_ becomes the step d = x - x_k, hd_ its curvature H d.
+      xk_ = x - xk_;
+      hd_.noalias() = p.H * xk_;
+      const double step = xk_.lpNorm<Eigen::Infinity>();
+      if (eps_ * step <= kProximalTolerance * (gmax + hmax * x.lpNorm<Eigen::Infinity>())) break;
+      unbounded_steps = unbounded_direction(p, x, hmax) ? unbounded_steps + 1 : 0;
+      if (unbounded_steps >= 2) return fail(SolverStatus::unbounded, kReasonUnbounded);
+      if (outer >= kMaxProximal) return fail(SolverStatus::max_iterations, kReasonProximal);
+      xk_ = x;
     }
-    r_.noalias() = E_.leftCols(nc) * u_.head(nc);
-    r_[n] -= 1.0;
-    if (!(r_.norm() > 1e3 * kEps) || !(std::abs(r_[n]) > 1e3 * kEps)) return infeasible(info);
-    // x = R^-1 (z + f) = L^-T (z + f).
-    x = (-sigma / r_[n]) * r_.head(n) + f_;
-    L_.triangularView<Eigen::Lower>().transpose().solveInPlace(x);
     // NNLS can stop short of the LDP's optimum: its safeguard refuses a column that rounding
     // made enter with a non-positive coefficient, and when no other column may enter it ends
     // with that column's dual still positive. The x it gives then violates constraints (found
     // by tests/fuzz/fuzz_qp_solver: infeasible by 23 at a scale of 10); never call it optimal.
-    info.status =
-        satisfies_constraints(p, x) ? SolverStatus::optimal : SolverStatus::numerical_error;
-    return info;
+    if (!satisfies_constraints(p, x)) return fail(SolverStatus::numerical_error, kReasonViolates);
+    info.status = SolverStatus::optimal;
+    info.reason = nullptr;
+    info.kkt_residual = stationarity(p, x);
+  }
+
+  enum class Factor { ok, rounding, not_positive };
+
+  // In-place Cholesky factor of L_ (lower): not_positive if a pivot is not positive, rounding
+  // if (for hmax > 0) the smallest pivot squared is at the rounding level of max H_ii.
+  Factor factorise(double hmax) noexcept {
+    Eigen::LLT<Eigen::Ref<MatrixX>> llt(L_);
+    if (llt.info() != Eigen::Success) return Factor::not_positive;
+    if (n_ == 0 || hmax == 0.0) return Factor::ok;
+    const double pmin = L_.diagonal().minCoeff();
+    return pmin * pmin > 1e2 * kEps * hmax ? Factor::ok : Factor::rounding;
+  }
+
+  // One LSI solve with the current factor (of H + eps_ I) and gradient gk_, x written on
+  // success; the status is left in info.
+  SolverStatus solve_ldp(const Problem& p, int nc, int max_iterations, SolveInfo& info,
+                         Eigen::Ref<VectorX> x) noexcept {
+    const int n = n_;
+    auto L = L_.triangularView<Eigen::Lower>();
+    f_ = -gk_;
+    L.solveInPlace(f_);
+    // Right-hand sides of the normalised LDP, divided by their largest magnitude sigma (undone
+    // at the end), so the NNLS sees unit-scale data at any problem scale.
+    auto G = E_.topLeftCorner(n, nc);
+    double sigma = 0.0;
+    for (int i = 0; i < nc; ++i) {
+      h_[i] = norm_[i] == 0.0 ? 0.0 : h0_[i] / norm_[i] - G.col(i).dot(f_);
+      sigma = std::max(sigma, std::abs(h_[i]));
+    }
+    if (sigma == 0.0) sigma = 1.0;
+    E_.row(n).head(nc) = h_.head(nc).transpose() / sigma;
+    sigma_ = sigma;
+
+    // LDP -> NNLS:  min ||E u - e_{n+1}||, u >= 0.  With r = E u - e_{n+1}, the problem is
+    // infeasible iff r = 0, else z = -r_{1..n} / r_{n+1}.
+    // The cap holds per NNLS solve; info.iterations sums the outer iterations' solves.
+    int iterations = 0;
+    const NnlsOutcome outcome = nnls(nc, max_iterations, iterations);
+    info.iterations += iterations;
+    if (outcome == NnlsOutcome::max_iterations) {
+      info.status = SolverStatus::max_iterations;
+      info.reason = kReasonIterations;
+      return info.status;
+    }
+    r_.noalias() = E_.leftCols(nc) * u_.head(nc);
+    r_[n] -= 1.0;
+    if (!(r_.norm() > 1e3 * kEps) || !(std::abs(r_[n]) > 1e3 * kEps)) {
+      // u is a candidate Farkas vector; infeasibility is claimed only if it proves it.
+      if (infeasibility_certified(p, nc)) {
+        info.status = SolverStatus::infeasible;
+        info.reason = nullptr;
+      } else {
+        info.status = SolverStatus::numerical_error;
+        info.reason = kReasonUncertified;
+      }
+      return info.status;
+    }
+    // x = R^-1 (z + f) = L^-T (z + f).
+    x = (-sigma / r_[n]) * r_.head(n) + f_;
+    L.transpose().solveInPlace(x);
+    info.status = SolverStatus::optimal;
+    return info.status;
+  }
+
+  // Farkas' lemma on the original data. NNLS ended with sum_i u_i L^-1 G_i' / |L^-1 G_i'| = 0
+  // and a positive right-hand side: with unit normals a_i = G_i / |G_i|, offsets
+  // c_i = h_i / |G_i| and y_i = u_i |G_i| / |L^-1 G_i'| >= 0, A'y = 0 and y'c > 0, which no x
+  // satisfies (y'A x >= y'c for a feasible x, while |y'A x| <= |A'y| |x|). With A'y computed
+  // from the problem itself, the certificate excludes every x with |x|_2 < y'c / |A'y|; it is
+  // accepted when that radius exceeds 1/kFarkas times the problem's size (1 + the largest
+  // |c_i|), far beyond any vertex of the constraints.
+  bool infeasibility_certified(const Problem& p, int nc) noexcept {
+    const int n = n_;
+    auto ay = f_.head(n);  // f_ is recomputed before the next use
+    ay.setZero();
+    double ysum = 0.0, yc = 0.0, cmax = 0.0;
+    for_each_side(p, [&](int i, int index, double sign, double rhs) {
+      const double gnorm = index < m_ ? p.A.row(index).norm() : 1.0;
+      if (i >= nc || gnorm == 0.0) return;
+      const double c = rhs / gnorm;
+      cmax = std::max(cmax, std::abs(c));
+      const double y = norm_[i] > 0.0 ? u_[i] * gnorm / norm_[i] : 0.0;
+      if (!(y > 0.0)) return;
+      ysum += y;
+      yc += y * c;
+      if (index < m_) {
+        ay += (y * sign / gnorm) * p.A.row(index).transpose();
+      } else {
+        ay[index - m_] += y * sign;
+      }
+    });
+    if (!(ysum > 0.0) || !(yc > 0.0)) return false;
+    return ay.norm() / ysum * (1.0 + cmax) <= kFarkas * yc / ysum;
+  }
+
+  // Two consecutive proximal steps d (in xk_, curvature hd_) along which the objective falls
+  // linearly from the feasible x and which no constraint side turns against (to 1e-9 of |d|)
+  // certify an unbounded problem (see solvers/qp: the same test).
+  bool unbounded_direction(const Problem& p, const Eigen::Ref<const VectorX>& x,
+                           double hmax) const noexcept {
+    const auto& d = xk_;
+    const double dinf = d.lpNorm<Eigen::Infinity>();
+    if (!(dinf > 0.0) || !(hd_.lpNorm<Eigen::Infinity>() <= 1e-10 * hmax * dinf)) return false;
+    const double d2 = d.norm();
+    if (!(p.g.dot(d) + x.dot(hd_) < -1e-9 * p.g.norm() * d2)) return false;
+    bool blocked = false;
+    for_each_side(p, [&](int, int index, double sign, double) {
+      const double nd =
+          index < m_ ? sign * p.A.row(index).dot(d) / p.A.row(index).norm() : sign * d[index - m_];
+      if (nd < -1e-9 * d2) blocked = true;
+    });
+    return !blocked;
+  }
+
+  // ||H x + g - G'lambda||_inf for the original H and g (the problem's own units), lambda the
+  // LDP's multipliers mu_i = sigma u_i / (-r_{n+1}) of the unit columns L^-1 G_i' / |L^-1 G_i'|
+  // mapped to x-space: lambda_i = mu_i / |L^-1 G_i'|.
+  double stationarity(const Problem& p, const Eigen::Ref<const VectorX>& x) noexcept {
+    const int n = n_;
+    auto res = hd_.head(n);
+    res.noalias() = p.H * x;
+    res += p.g;
+    const double scale = sigma_ / -r_[n];
+    for_each_side(p, [&](int i, int index, double sign, double) {
+      if (norm_[i] == 0.0 || u_[i] == 0.0) return;
+      const double lambda = scale * u_[i] / norm_[i];
+      if (index < m_) {
+        res -= (lambda * sign) * p.A.row(index).transpose();
+      } else {
+        res[index - m_] -= lambda * sign;
+      }
+    });
+    return res.lpNorm<Eigen::Infinity>();
   }
 
   // True if x satisfies every row and bound to 1e-7 relative to the data and x: the row's
@@ -276,8 +485,10 @@ class LsiSolver final : public Solver {
 
   LsiParams params_;
   int n_ = 0, m_ = 0;
+  double eps_ = 0.0;    // proximal weight of this solve (0: H positive definite)
+  double sigma_ = 1.0;  // scale of the LDP's right-hand sides in the last NNLS
   MatrixX L_, E_, W_;
-  VectorX h_, f_, u_, w_, z_, r_, b_;
+  VectorX h_, h0_, norm_, f_, gk_, xk_, hd_, u_, w_, z_, r_, b_;
   std::vector<char> passive_;
   std::vector<int> list_;
 };

@@ -1,7 +1,12 @@
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <set>
+#include <string>
+
 #include "allocation_counter.h"
 #include "conformance_suite.h"
+#include "maros_meszaros.h"
 #include "vfkit/plugin_registry.h"
 
 namespace vfkit {
@@ -64,6 +69,74 @@ TEST(Lsi, NeverCallsOptimalAPointThatViolatesAConstraint) {
   EXPECT_TRUE(info.status == SolverStatus::infeasible ||
               info.status == SolverStatus::numerical_error)
       << to_string(info.status) << ", violation " << p.linear_violation(x);
+}
+
+// The Maros-Meszaros subset (tests/data/maros_meszaros): every problem is feasible with a
+// certified optimum. lsi never claims infeasible, never claims optimal outside 1e-6 of the
+// certified objective or of feasibility, and solves the listed ones (HS52 and the other
+// equality-constrained semidefinite problems among them) to 1e-9.
+TEST(Lsi, MarosMeszarosNeverInfeasibleNeverWronglyOptimal) {
+  const std::set<std::string> must_solve = {
+      "CVXQP1_S", "DUAL1", "DUAL2", "DUALC1", "HS118",    "HS21",     "HS268", "HS35",    "HS35MOD",
+      "HS51",     "HS52",  "HS53",  "HS76",   "PRIMALC1", "QPCBLEND", "TAME",  "ZECEVIC2"};
+  PluginRegistry registry;
+  int solved = 0;
+  for (const conformance::MarosMeszarosCase& c : conformance::maros_meszaros_cases()) {
+    SCOPED_TRACE(c.name);
+    auto solver = registry.create_solver("lsi", Json::object(), {});
+    solver->configure(c.problem.shape);
+    VectorX x = VectorX::Zero(c.problem.shape.n());
+    const SolveInfo info = solver->solve(c.problem, x);
+    const conformance::MarosMeszarosError e = conformance::maros_meszaros_error(c, x);
+    std::printf("lsi %-9s %-15s objective %.1e feasibility %.1e gap %.1e  %s\n", c.name.c_str(),
+                to_string(info.status), e.objective, e.feasibility, e.kkt.gap,
+                info.reason ? info.reason : "");
+    EXPECT_NE(info.status, SolverStatus::infeasible);
+    EXPECT_NE(info.status, SolverStatus::unbounded);
+    if (info.status == SolverStatus::optimal) {
+      EXPECT_LE(e.objective, 1e-6);
+      EXPECT_LE(e.feasibility, 1e-6);
+      solved += e.objective <= 1e-9 && e.feasibility <= 1e-9 ? 1 : 0;
+    }
+    if (must_solve.count(c.name) > 0) {
+      EXPECT_EQ(info.status, SolverStatus::optimal);
+      EXPECT_LE(e.objective, 1e-9);
+      EXPECT_LE(e.feasibility, 1e-9);
+    }
+  }
+  std::printf("lsi: %d of 20 Maros-Meszaros problems to 1e-9\n", solved);
+}
+
+// HS52 (n = 5, three equality rows A x = b, no bounds, H singular): feasible, so never
+// "infeasible"; the answer is the certified one.
+TEST(Lsi, EqualityConstrainedSemidefiniteProblemIsSolved) {
+  for (const conformance::MarosMeszarosCase& c : conformance::maros_meszaros_cases()) {
+    if (c.name != "HS52" && c.name != "HS51") continue;
+    SCOPED_TRACE(c.name);
+    PluginRegistry registry;
+    auto solver = registry.create_solver("lsi", Json::object(), {});
+    solver->configure(c.problem.shape);
+    VectorX x = VectorX::Zero(c.problem.shape.n());
+    ASSERT_EQ(solver->solve(c.problem, x).status, SolverStatus::optimal);
+    EXPECT_LE((x - c.x_ref).lpNorm<Eigen::Infinity>(), 1e-9);
+  }
+}
+
+// A problem that is infeasible comes with a Farkas certificate; x_0 >= 1 and x_0 <= 0 with a
+// singular H (the proof does not depend on H).
+TEST(Lsi, InfeasibleWithASemidefiniteHessianIsInfeasible) {
+  Problem p;
+  p.resize(ProblemShape{.n_dq = 2, .n_slack = 0, .m_linear = 1, .m_nonlinear = 0});
+  p.H << 1.0, 1.0, 1.0, 1.0;
+  p.A << 1.0, 0.0;
+  p.lbA << 1.0;
+  p.ubA << kInfinity;
+  p.ub[0] = 0.0;
+  PluginRegistry registry;
+  auto solver = registry.create_solver("lsi", Json::object(), {});
+  solver->configure(p.shape);
+  VectorX x = VectorX::Zero(2);
+  EXPECT_EQ(solver->solve(p, x).status, SolverStatus::infeasible);
 }
 
 TEST(Lsi, RejectsNonlinearConstraintsAtConfigure) {
