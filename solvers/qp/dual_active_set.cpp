@@ -1063,23 +1063,30 @@ constexpr const char* kReasonUnbounded =
 
 }  // namespace
 
-// Along a step d with H d = 0 (to the rounding of the data: |H d|_inf <= kZeroCurvature
-// max H_ii |d|_inf) and (H x + g)'d < 0 at x = xnext_, the objective falls linearly. Returns
-// the largest t such that x + t d satisfies every constraint side that turns against d
-// (n'd < -kRecession |d|_2, unit n; sides nearly parallel to d are taken as not blocking), +inf
-// if none does (with a feasible x: a certificate that the problem is unbounded), or -1 if d is
-// not such a direction.
-double DualActiveSet::zero_curvature_ray(const Problem& p, const Eigen::Ref<const VectorX>& d,
-                                         const Eigen::Ref<const VectorX>& hd,
-                                         double hmax) const noexcept {
+// A line step along the proximal step d from x = xnext_, where the objective falls
+// ((H x + g)'d < -kRecession |g| |d|): with zero curvature (|H d|_inf <= kZeroCurvature
+// max H_ii |d|_inf, the rounding level of the data) the objective is linear along d and the
+// step goes to the first constraint side that turns against d (n'd < -kRecession |d|_2, unit
+// n; sides nearly parallel to d do not block); with curvature and a slowly converging
+// iteration (`slow`), to the minimiser along d, -slope / d'Hd, or that side if nearer. Returns
+// the multiple t of d, +inf for a zero-curvature d that nothing blocks (with a feasible x: a
+// certificate that the problem is unbounded), or -1 for no step.
+double DualActiveSet::line_step(const Problem& p, const Eigen::Ref<const VectorX>& d,
+                                const Eigen::Ref<const VectorX>& hd, double hmax,
+                                bool slow) const noexcept {
   const double dinf = d.lpNorm<Eigen::Infinity>();
   if (!(dinf > 0.0)) return -1.0;
-  if (!(hd.lpNorm<Eigen::Infinity>() <= kZeroCurvature * hmax * dinf)) return -1.0;
   const double d2 = d.norm();
   const double slope = p.g.dot(d) + xnext_.dot(hd);
   if (!(slope < -kRecession * p.g.norm() * d2)) return -1.0;
-  const double tol = kRecession * d2;
+  const bool flat = hd.lpNorm<Eigen::Infinity>() <= kZeroCurvature * hmax * dinf;
   double t = kInf;
+  if (!flat) {
+    const double curvature = d.dot(hd);
+    if (!slow || !(curvature > 0.0)) return -1.0;
+    t = -slope / curvature;
+  }
+  const double tol = kRecession * d2;
   auto limit = [&](double slack, double rate) {  // slack >= 0 shrinking at `rate` > 0 per t
     if (rate > tol) t = std::min(t, std::max(0.0, slack) / rate);
   };
@@ -1186,13 +1193,14 @@ SolveInfo DualActiveSet::solve_proximal(const Problem& p, Eigen::Ref<VectorX> x,
         (residual <= kProximalStationarity * scale && step > 0.5 * last_step)) {
       break;
     }
+    const bool slow = step > 0.5 * last_step;
     last_step = step;
-    // A step of zero curvature and descent: the objective is linear along it, so the next
-    // centre is where the ray meets the first constraint that blocks it (a proximal step
-    // covers only |g| / eps of it, and a slope of 1e-14 would need millions of iterations).
-    // No blocking constraint on two steps in a row (the first may still be the transient
-    // towards the ray): unbounded.
-    const double ray = zero_curvature_ray(p, xk_, hd_, hmax);
+    // The next centre moves on along d (line_step()): a proximal step covers only |g| / eps
+    // of a direction of zero curvature (a slope of 1e-14 would need millions of iterations),
+    // and converges at the rate eps / (eps + lambda) along a curvature lambda << eps. No
+    // blocking constraint along a zero-curvature d on two steps in a row (the first may still
+    // be the transient towards the ray): unbounded.
+    const double ray = line_step(p, xk_, hd_, hmax, slow);
     unbounded_steps = ray == kInf ? unbounded_steps + 1 : 0;
     if (unbounded_steps >= 2) {
       x = xnext_;

@@ -83,8 +83,8 @@ class DualActiveSet {
   Outcome active_set(const Problem& p, bool warm) noexcept;
   void keep_active_set() noexcept;
   SolveInfo solve_proximal(const Problem& p, Eigen::Ref<VectorX> x, SolveInfo info) noexcept;
-  double zero_curvature_ray(const Problem& p, const Eigen::Ref<const VectorX>& d,
-                            const Eigen::Ref<const VectorX>& hd, double hmax) const noexcept;
+  double line_step(const Problem& p, const Eigen::Ref<const VectorX>& d,
+                   const Eigen::Ref<const VectorX>& hd, double hmax, bool slow) const noexcept;
   bool warm_admissible(int id) const noexcept;
   bool working_normal(int id, Eigen::Ref<VectorX> v) noexcept;
   void clear_working_set() noexcept;
