@@ -22,9 +22,9 @@ namespace vfkit {
 namespace {
 
 struct SqpParams {
-  int max_iterations = 100;
+  int max_iterations = 0;
   int max_passes = 3;
-  double max_time = 1e-3;
+  double max_time = 0.0;
   std::string time_cap_clock = "cpu";
   double tolerance = 1e-10;
   double feasibility_tolerance = 1e-9;
@@ -36,8 +36,9 @@ struct SqpParams {
     s.add("max_iterations", &SqpParams::max_iterations,
           {.unit = "1",
            .description = "cap on SLSQP major iterations (gradient evaluations) per solve; "
-                          "reaching it returns max_iterations with the best iterate",
-           .min = 1,
+                          "reaching it returns max_iterations with the best iterate; 0: "
+                          "100 + 10 n for n variables",
+           .min = 0,
            .max = 100000});
     s.add("max_passes", &SqpParams::max_passes,
           {.unit = "1",
@@ -50,9 +51,9 @@ struct SqpParams {
           {.unit = "s",
            .description = "time cap per solve (on the clock chosen by time_cap_clock), "
                           "checked at every function evaluation; reaching it returns "
-                          "max_iterations with the best iterate",
-           .min = 0.0,
-           .min_exclusive = true});
+                          "max_iterations with the best iterate; 0: no time cap (the "
+                          "iteration cap bounds the solve)",
+           .min = 0.0});
     s.choice("time_cap_clock", &SqpParams::time_cap_clock, {"cpu", "wall"},
              {.description = "clock of max_time: cpu (the solving thread's CPU time, so a "
                              "solve preempted by the scheduler is not cut short; see README) "
@@ -174,6 +175,9 @@ class SqpSolver final : public Solver {
     target_.setZero(n + 1);
     is_equality_.assign(static_cast<std::size_t>(max_cols), 0);
     pivots_.assign(static_cast<std::size_t>(max_cols), 0);
+    in_set_.assign(static_cast<std::size_t>(max_cols), 0);
+    trial_.setZero(max_cols);
+    dual_.setZero(max_cols);
     grad_z_.setZero(n);
     residual_.setZero(n);
     added_ineq_ = -1;
@@ -196,9 +200,10 @@ class SqpSolver final : public Solver {
     nlopt_set_xtol_abs1(opt_.get(), params_.tolerance);
     // Line-search evaluations are capped too (a safety net; the iteration cap is enforced in
     // the objective callback, where the major iterations are counted).
-    nlopt_set_maxeval(opt_.get(), 20 * params_.max_iterations + 20);
+    max_iterations_ = params_.max_iterations > 0 ? params_.max_iterations : 100 + 10 * n;
+    nlopt_set_maxeval(opt_.get(), 20 * max_iterations_ + 20);
     // NLopt's own time test is on the wall clock: only in wall mode (0 disables it).
-    nlopt_set_maxtime(opt_.get(), cpu_clock_ ? 0.0 : params_.max_time);
+    nlopt_set_maxtime(opt_.get(), cpu_clock_ ? 0.0 : params_.max_time);  // 0: none
   }
 
   SolveInfo do_solve(const Problem& problem, Eigen::Ref<VectorX> x) noexcept override {
@@ -206,6 +211,7 @@ class SqpSolver final : public Solver {
     problem_ = &problem;
     numerical_failure_ = false;
     capped_ = false;
+    reason_ = nullptr;
     iterations_done_ = 0;
     start_ = std::chrono::steady_clock::now();
     if (cpu_clock_) cpu_start_ = thread_cpu_seconds();
@@ -222,6 +228,7 @@ class SqpSolver final : public Solver {
     set_optimal_slacks(problem, x);
     if (numerical_failure_) {
       info.status = SolverStatus::numerical_error;
+      info.reason = "a slack's optimal value was not finite";
       return info;
     }
     // Each pass runs SLSQP from x with the change of variables built from the best estimate
@@ -232,18 +239,25 @@ class SqpSolver final : public Solver {
       if (info.status != SolverStatus::numerical_error || numerical_failure_ || capped_) break;
     }
     info.iterations = iterations_done_;
+    if (info.status != SolverStatus::optimal) info.reason = reason_;
     warm_ = true;
     return info;
   }
 
   SolverStatus run_pass(const Problem& problem, Eigen::Ref<VectorX> x,
                         double& kkt_residual) noexcept {
-    if (!build_transform(problem, x)) return SolverStatus::numerical_error;
+    if (!build_transform(problem, x)) {
+      reason_ = "the change of variables could not be built (a non-finite curvature)";
+      return SolverStatus::numerical_error;
+    }
     // y = T^-1 x, the variables in which the objective's curvature is (about) the identity.
     apply_t_inverse(x, y_);
     gz_.noalias() = T_.transpose() * problem.g;
     if (!build_rows(problem)) return SolverStatus::infeasible;
-    if (!scale_nonlinear(problem, x)) return SolverStatus::numerical_error;
+    if (!scale_nonlinear(problem, x)) {
+      reason_ = "a nonlinear constraint's value or gradient was not finite";
+      return SolverStatus::numerical_error;
+    }
     sigma_ = std::max(step_length(problem), y_.norm());
     sigma_ = std::max(sigma_, initial_violation());
     // The result is judged against the problem's size with each slack in its unscaled
@@ -256,7 +270,10 @@ class SqpSolver final : public Solver {
     feasibility_scale_ = size > 0.0 && std::isfinite(size) ? std::max(1.0, sigma_ / size) : 1.0;
     if (!std::isfinite(sigma_) || sigma_ < 1e-150) sigma_ = 1.0;
     finish_scaling();
-    if (m_eq_ > n_) return SolverStatus::invalid_input;  // SLSQP takes at most n equalities
+    if (m_eq_ > n_) {  // SLSQP takes at most n equalities
+      reason_ = "more equality constraints than variables (SLSQP takes at most n)";
+      return SolverStatus::invalid_input;
+    }
     update_constraint_layout();
 
     z_ = y_ / sigma_;
@@ -623,6 +640,7 @@ class SqpSolver final : public Solver {
   /// True once the solve has used max_time: wall time (wall mode), or CPU time of this thread
   /// (cpu mode; CPU time never exceeds wall time, so the cheap wall clock is read first).
   bool out_of_time() const noexcept {
+    if (params_.max_time == 0.0) return false;
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     if (!(wall > params_.max_time)) return false;
@@ -663,8 +681,11 @@ class SqpSolver final : public Solver {
       last_z_ = z;
     }
     // The first gradient of a pass is its start point; each further one ends an iteration.
-    if (iterations_done_ + pass_gradients_ - 1 >= params_.max_iterations || out_of_time()) {
+    const bool out_of_iterations = iterations_done_ + pass_gradients_ - 1 >= max_iterations_;
+    if (out_of_iterations || out_of_time()) {
       capped_ = true;
+      reason_ = out_of_iterations ? "the SLSQP iteration cap (max_iterations) was reached"
+                                  : "the time cap (max_time) was reached";
       nlopt_force_stop(opt_.get());
     }
     return f;
@@ -827,7 +848,10 @@ class SqpSolver final : public Solver {
   /// both in z (relative to the problem's scale).
   SolverStatus classify(const Problem& problem, Eigen::Ref<VectorX> x, nlopt_result result,
                         double& kkt_residual) noexcept {
-    if (numerical_failure_) return SolverStatus::numerical_error;
+    if (numerical_failure_) {
+      reason_ = "a function value or gradient was not finite";
+      return SolverStatus::numerical_error;
+    }
     int cols = 0;
     double violation = 0.0;
     if (!collect(problem, x, cols, violation)) return SolverStatus::numerical_error;
@@ -839,7 +863,44 @@ class SqpSolver final : public Solver {
     target_.head(n_).noalias() = T_.transpose() * residual_;
     target_.head(n_) /= sigma_;
     target_[n_] = 0.0;
-    const double stationarity = stationarity_residual(cols);
+    // Complementarity too: a constraint counted active within active_tol that is not quite
+    // active may not carry a large multiplier. Two nearly parallel ones (a nearly free
+    // slack's cap and its row, whose whole range in z is 1e-9 when the slack column is left
+    // unscaled) otherwise cancel with multipliers of 2e6 and supply any dq-gradient:
+    // fuzz_nonlinear, `optimal` 2.5 % above the optimum with the slack 20 % below its cap.
+    auto complementarity_of = [&]() {
+      double c = 0.0;
+      for (int k = 0; k < cols; ++k) {
+        if (is_equality_[static_cast<std::size_t>(k)]) continue;
+        c = std::max(c, lambda_[k] * std::max(0.0, -V_(n_, k)));
+      }
+      return c;
+    };
+    const double kkt = params_.kkt_tolerance;
+    double stationarity = stationarity_residual(cols);
+    double complementarity = complementarity_of();
+    if (stationarity > kkt || complementarity > kkt) {
+      // Clipping the least-squares multipliers at zero is not the sign-constrained fit at a
+      // degenerate point (more active sides than the gradient needs); the fit itself is,
+      // first over every near-active side, then over those active to feasibility_tolerance
+      // only (the fit may lean on a side that is not quite active).
+      bool accepted = false;
+      for (const double max_slack :
+           {std::numeric_limits<double>::infinity(), params_.feasibility_tolerance}) {
+        const double fitted = nnls_multipliers(cols, max_slack);
+        const double fitted_complementarity = complementarity_of();
+        if (fitted <= kkt && fitted_complementarity <= kkt) {
+          stationarity = fitted;
+          complementarity = fitted_complementarity;
+          accepted = true;
+          break;
+        }
+      }
+      if (!accepted) {  // report the least-squares multipliers' residuals
+        stationarity = stationarity_residual(cols);
+        complementarity = complementarity_of();
+      }
+    }
     // Multipliers in x units (lambda_x = lambda_z w sigma) for the next pass or cycle.
     for (int j = 0; j < m_nl_; ++j) {
       const int col = nl_column_[static_cast<std::size_t>(j)];
@@ -850,20 +911,17 @@ class SqpSolver final : public Solver {
     kkt_residual = sigma_ * residual_.cwiseAbs().maxCoeff();
 
     const bool feasible = violation * feasibility_scale_ <= params_.feasibility_tolerance;
-    // Complementarity too: a constraint counted active within active_tol that is not quite
-    // active may not carry a large multiplier. Two nearly parallel ones (a nearly free
-    // slack's cap and its row, whose whole range in z is 1e-9 when the slack column is left
-    // unscaled) otherwise cancel with multipliers of 2e6 and supply any dq-gradient:
-    // fuzz_nonlinear, `optimal` 2.5 % above the optimum with the slack 20 % below its cap.
-    double complementarity = 0.0;
-    for (int k = 0; k < cols; ++k) {
-      if (is_equality_[static_cast<std::size_t>(k)]) continue;
-      complementarity = std::max(complementarity, lambda_[k] * std::max(0.0, -V_(n_, k)));
-    }
     const bool stationary =
         stationarity <= params_.kkt_tolerance && complementarity <= params_.kkt_tolerance;
     if (feasible && stationary) return SolverStatus::optimal;
     if (!feasible && infeasibility_certified(cols)) return SolverStatus::infeasible;
+    reason_ = !feasible ? "SLSQP stopped at a point outside the constraints (beyond "
+                          "feasibility_tolerance) without a proof of infeasibility"
+              : stationarity > params_.kkt_tolerance
+                  ? "the KKT check failed: no sign-correct multipliers on the active "
+                    "constraints fit the gradient to kkt_tolerance"
+                  : "the KKT check failed: a constraint counted active but not quite active "
+                    "carries a large multiplier (complementarity)";
     if (capped_ || result == NLOPT_MAXEVAL_REACHED || result == NLOPT_MAXTIME_REACHED) {
       return SolverStatus::max_iterations;
     }
@@ -878,6 +936,104 @@ class SqpSolver final : public Solver {
     grad_z_ = target_.head(n_);
     grad_z_.noalias() += V_.topLeftCorner(n_, cols) * lambda_.head(cols);
     return grad_z_.cwiseAbs().maxCoeff();
+  }
+
+  /// The multipliers of the sign-constrained fit min |target + V lambda|, lambda_k >= 0 on the
+  /// inequality columns, equality columns free: Lawson and Hanson's NNLS (algorithm 23.10)
+  /// with the equality columns always passive, each least-squares subproblem by Gram-Schmidt
+  /// on the passive columns. Inequality columns whose slack -v exceeds max_slack never enter.
+  /// Leaves lambda_ and the residual in grad_z_; returns |residual|_inf.
+  double nnls_multipliers(int cols, double max_slack) noexcept {
+    const int rows = n_;
+    lambda_.head(cols).setZero();
+    for (int k = 0; k < cols; ++k)
+      in_set_[static_cast<std::size_t>(k)] = is_equality_[static_cast<std::size_t>(k)];
+    auto residual = [&]() {
+      grad_z_ = target_.head(rows);
+      grad_z_.noalias() += V_.topLeftCorner(rows, cols) * lambda_.head(cols);
+    };
+    const double tol =
+        1e2 * std::numeric_limits<double>::epsilon() * std::max(1.0, target_.head(rows).norm());
+    bool fit = true;  // the passive set has to be fitted before the first dual test
+    for (int outer = 0; outer < 3 * cols + 10; ++outer) {
+      if (!fit) {
+        residual();
+        dual_.head(cols).noalias() = -V_.topLeftCorner(rows, cols).transpose() * grad_z_;
+        int enter = -1;
+        double best = tol;
+        for (int k = 0; k < cols; ++k) {
+          if (!in_set_[static_cast<std::size_t>(k)] && dual_[k] > best &&
+              (is_equality_[static_cast<std::size_t>(k)] || -V_(n_, k) <= max_slack)) {
+            best = dual_[k];
+            enter = k;
+          }
+        }
+        if (enter < 0) break;
+        in_set_[static_cast<std::size_t>(enter)] = 1;
+      }
+      fit = false;
+      for (int inner = 0; inner <= cols; ++inner) {
+        subset_least_squares(cols, rows);
+        double alpha = 1.0;
+        bool feasible = true;
+        for (int k = 0; k < cols; ++k) {
+          if (!in_set_[static_cast<std::size_t>(k)] || is_equality_[static_cast<std::size_t>(k)] ||
+              trial_[k] > 0.0)
+            continue;
+          feasible = false;
+          const double denominator = lambda_[k] - trial_[k];
+          alpha = std::min(alpha, denominator > 0.0 ? lambda_[k] / denominator : 0.0);
+        }
+        if (feasible) {
+          for (int k = 0; k < cols; ++k)
+            lambda_[k] = in_set_[static_cast<std::size_t>(k)] ? trial_[k] : 0.0;
+          break;
+        }
+        for (int k = 0; k < cols; ++k) {
+          if (!in_set_[static_cast<std::size_t>(k)]) continue;
+          lambda_[k] += alpha * (trial_[k] - lambda_[k]);
+          if (!is_equality_[static_cast<std::size_t>(k)] && lambda_[k] <= 0.0) {
+            lambda_[k] = 0.0;
+            in_set_[static_cast<std::size_t>(k)] = 0;
+          }
+        }
+      }
+    }
+    residual();
+    return grad_z_.cwiseAbs().maxCoeff();
+  }
+
+  /// Least squares min |target + V_P t| over the passive columns P (in_set_), by modified
+  /// Gram-Schmidt (a column dependent on earlier ones gets t = 0); t in trial_ per column.
+  void subset_least_squares(int cols, int rows) noexcept {
+    int rank = 0;
+    trial_.head(cols).setZero();
+    for (int k = 0; k < cols && rank < rows; ++k) {
+      if (!in_set_[static_cast<std::size_t>(k)]) continue;
+      auto q = Q_.col(rank).head(rows);
+      q = V_.col(k).head(rows);
+      const double original = q.norm();
+      for (int pass = 0; pass < 2; ++pass) {
+        for (int i = 0; i < rank; ++i) {
+          const double r = Q_.col(i).head(rows).dot(q);
+          R_(i, rank) = pass == 0 ? r : R_(i, rank) + r;
+          q -= r * Q_.col(i).head(rows);
+        }
+      }
+      const double remaining = q.norm();
+      if (original == 0.0 || remaining <= 1e-10 * original) continue;
+      R_(rank, rank) = remaining;
+      q /= remaining;
+      pivots_[static_cast<std::size_t>(rank)] = k;
+      ++rank;
+    }
+    rhs_.head(rank).noalias() = -Q_.topLeftCorner(rows, rank).transpose() * target_.head(rows);
+    for (int i = rank - 1; i >= 0; --i) {
+      double s = rhs_[i];
+      for (int j = i + 1; j < rank; ++j) s -= R_(i, j) * rhs_[j];
+      rhs_[i] = s / R_(i, i);
+    }
+    for (int i = 0; i < rank; ++i) trial_[pivots_[static_cast<std::size_t>(i)]] = rhs_[i];
   }
 
   /// Modified Gram-Schmidt on the first `rows` rows of V's first `cols` columns into Q and
@@ -938,6 +1094,8 @@ class SqpSolver final : public Solver {
   }
 
   SqpParams params_;
+  const char* reason_ = nullptr;  // why the last pass did not end optimal (static text)
+  int max_iterations_ = 100;      // params_.max_iterations, or its size-dependent default
   Preconditioning mode_ = Preconditioning::cholesky;
   Preconditioning mode_used_ = Preconditioning::cholesky;
   std::unique_ptr<nlopt_opt_s, NloptDeleter> opt_;
@@ -974,6 +1132,8 @@ class SqpSolver final : public Solver {
   VectorX lambda_, rhs_, target_, grad_z_, residual_;
   std::vector<char> is_equality_;
   std::vector<int> pivots_;
+  std::vector<char> in_set_;  // passive set of nnls_multipliers()
+  VectorX trial_, dual_;      // its least-squares solution and dual vector, per column
 
   MatrixX W_, dc_plus_;
   VectorX lambda_nl_;  // multipliers of the nonlinear constraints (x units), last solve

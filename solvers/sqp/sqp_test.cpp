@@ -6,12 +6,14 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <string>
 #include <thread>
 
 #include "allocation_counter.h"
 #include "conformance_suite.h"
+#include "maros_meszaros.h"
 #include "nlp_problems.h"
 #include "vfkit/controller.h"
 #include "vfkit/plugin_registry.h"
@@ -611,6 +613,37 @@ TEST(Sqp, ControllerCyclesAllocateOnlyNloptsWorkArrays) {
 // The shared QP conformance set (tests/conformance): linear rows only, every case cold and
 // warm, checked by the suite's own KKT certificate.
 VFKIT_QP_CONFORMANCE(SqpConformance, "sqp", (Json{{"max_time", 1.0}}), {});
+
+// The Maros-Meszaros subset (tests/data/maros_meszaros) with the default parameters: sqp never
+// claims optimal outside 1e-6 of the certified objective or of feasibility, never infeasible
+// (every problem is feasible), and never reports a failure for an x that an independent KKT
+// certificate (NNLS multipliers, qp_problems.h) accepts to 1e-9.
+TEST(Sqp, MarosMeszarosNeverWronglyOptimalNeverRejectsAKktPoint) {
+  PluginRegistry registry;
+  int solved = 0;
+  for (const conformance::MarosMeszarosCase& c : conformance::maros_meszaros_cases()) {
+    SCOPED_TRACE(c.name);
+    auto solver = registry.create_solver("sqp", Json::object(), {});
+    solver->configure(c.problem.shape);
+    VectorX x = VectorX::Zero(c.problem.shape.n());
+    const SolveInfo info = solver->solve(c.problem, x);
+    const conformance::MarosMeszarosError e = conformance::maros_meszaros_error(c, x);
+    std::printf(
+        "sqp %-9s %-15s objective %.1e feasibility %.1e gap %.1e stat %.1e %d it %.0f us %s\n",
+        c.name.c_str(), to_string(info.status), e.objective, e.feasibility, e.kkt.gap,
+        e.kkt.stationarity, info.iterations, info.solve_time_us, info.reason ? info.reason : "");
+    EXPECT_NE(info.status, SolverStatus::infeasible);
+    if (info.status == SolverStatus::optimal) {
+      EXPECT_LE(e.objective, 1e-6);
+      EXPECT_LE(e.feasibility, 1e-6);
+      solved += e.objective <= 1e-9 && e.feasibility <= 1e-9 ? 1 : 0;
+    } else {
+      const bool kkt_point = e.feasibility <= 1e-9 && e.kkt.gap <= 1e-9 && e.objective <= 1e-9;
+      EXPECT_FALSE(kkt_point) << to_string(info.status) << " for a point the certificate accepts";
+    }
+  }
+  std::printf("sqp: %d of 20 Maros-Meszaros problems to 1e-9\n", solved);
+}
 
 }  // namespace
 }  // namespace vfkit
