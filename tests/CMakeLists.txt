@@ -43,6 +43,9 @@ vfkit_core_test(failsafe_property_test
 set_tests_properties(failsafe_property_test PROPERTIES LABELS "core;property")
 vfkit_core_test(numerical_robustness_test
   DEPENDS planar_nlink steady_hand stay_on_point follow_input qp lsi sqp)
+vfkit_core_test(regularization_test
+  DEPENDS planar_nlink steady_hand urdf stay_on_point stay_above_plane follow_input follow_curve
+          port maintain_direction move_along_line rotate_around_line qp lsi)
 vfkit_core_test(hostile_files_test
   DEPENDS vfkit planar_nlink stay_on_point stay_above_plane follow_input qp)
 vfkit_core_test(primitives_integration_test

@@ -39,6 +39,7 @@ constexpr int kMaxProximal = 200;
 // Convergence of the proximal iteration: the stationarity residual eps |x_k+1 - x_k|_inf of the
 // original problem below this fraction of |g|_inf + max H_ii |x|_inf.
 constexpr double kProximalTolerance = 1e-12;
+constexpr double kProximalStationarity = 1e-10;
 // A Farkas vector y >= 0 (sum 1, unit normals) proves infeasibility when y'h > 0 and |G'y|
 // times the problem's size is below this fraction of y'h (see infeasibility_certified()).
 constexpr double kFarkas = 1e-6;
@@ -182,6 +183,7 @@ class LsiSolver final : public Solver {
     const double gmax = p.g.lpNorm<Eigen::Infinity>();
     xk_.setZero();
     int unbounded_steps = 0;
+    double last_step = std::numeric_limits<double>::infinity();
     for (int outer = 1;; ++outer) {
       gk_ = p.g - eps_ * xk_;
       const SolverStatus status = solve_ldp(p, nc, max_iterations, info, x);
@@ -191,11 +193,26 @@ class LsiSolver final : public Solver {
       xk_ = x - xk_;
       hd_.noalias() = p.H * xk_;
       const double step = xk_.lpNorm<Eigen::Infinity>();
-      if (eps_ * step <= kProximalTolerance * (gmax + hmax * x.lpNorm<Eigen::Infinity>())) break;
-      unbounded_steps = unbounded_direction(p, x, hmax) ? unbounded_steps + 1 : 0;
+      const double residual = eps_ * step, scale = gmax + hmax * x.lpNorm<Eigen::Infinity>();
+      // Converged as in solvers/qp: below kProximalTolerance, or below kProximalStationarity
+      // and no longer halving (rounding, or a curvature far below eps).
+      const bool slow = step > 0.5 * last_step;
+      if (residual <= kProximalTolerance * scale ||
+          (slow && residual <= kProximalStationarity * scale)) {
+        break;
+      }
+      last_step = step;
+      // The next centre moves on along d: to the first blocking constraint for zero
+      // curvature (none on two steps in a row: unbounded), to the line minimum when slow.
+      const double t = line_step(p, x, hmax, slow);
+      unbounded_steps = t == std::numeric_limits<double>::infinity() ? unbounded_steps + 1 : 0;
       if (unbounded_steps >= 2) return fail(SolverStatus::unbounded, kReasonUnbounded);
       if (outer >= kMaxProximal) return fail(SolverStatus::max_iterations, kReasonProximal);
-      xk_ = x;
+      if (t > 0.0 && t < std::numeric_limits<double>::infinity()) {
+        xk_ = x + t * xk_;
+      } else {
+        xk_ = x;
+      }
     }
     // NNLS can stop short of the LDP's optimum: its safeguard refuses a column that rounding
     // made enter with a non-positive coefficient, and when no other column may enter it ends
@@ -301,23 +318,33 @@ class LsiSolver final : public Solver {
     return ay.norm() / ysum * (1.0 + cmax) <= kFarkas * yc / ysum;
   }
 
-  // Two consecutive proximal steps d (in xk_, curvature hd_) along which the objective falls
-  // linearly from the feasible x and which no constraint side turns against (to 1e-9 of |d|)
-  // certify an unbounded problem (see solvers/qp: the same test).
-  bool unbounded_direction(const Problem& p, const Eigen::Ref<const VectorX>& x,
-                           double hmax) const noexcept {
+  // The line step of solvers/qp's proximal path along d (in xk_, curvature hd_) from x, where
+  // the objective falls (slope < -1e-9 |g| |d|): with zero curvature (|H d| <= 1e-10 max H_ii
+  // |d|) to the first constraint side turning against d (n'd < -1e-9 |d|, unit n), +inf if
+  // none does (two in a row certify an unbounded problem); with curvature and `slow`, to the
+  // minimum along d or that side if nearer. -1: no step.
+  double line_step(const Problem& p, const Eigen::Ref<const VectorX>& x, double hmax,
+                   bool slow) const noexcept {
     const auto& d = xk_;
     const double dinf = d.lpNorm<Eigen::Infinity>();
-    if (!(dinf > 0.0) || !(hd_.lpNorm<Eigen::Infinity>() <= 1e-10 * hmax * dinf)) return false;
+    if (!(dinf > 0.0)) return -1.0;
     const double d2 = d.norm();
-    if (!(p.g.dot(d) + x.dot(hd_) < -1e-9 * p.g.norm() * d2)) return false;
-    bool blocked = false;
-    for_each_side(p, [&](int, int index, double sign, double) {
-      const double nd =
-          index < m_ ? sign * p.A.row(index).dot(d) / p.A.row(index).norm() : sign * d[index - m_];
-      if (nd < -1e-9 * d2) blocked = true;
+    const double slope = p.g.dot(d) + x.dot(hd_);
+    if (!(slope < -1e-9 * p.g.norm() * d2)) return -1.0;
+    double t = std::numeric_limits<double>::infinity();
+    if (!(hd_.lpNorm<Eigen::Infinity>() <= 1e-10 * hmax * dinf)) {
+      const double curvature = d.dot(hd_);
+      if (!slow || !(curvature > 0.0)) return -1.0;
+      t = -slope / curvature;
+    }
+    for_each_side(p, [&](int, int index, double sign, double rhs) {
+      const double norm = index < m_ ? p.A.row(index).norm() : 1.0;
+      if (norm == 0.0) return;
+      const double nd = (index < m_ ? sign * p.A.row(index).dot(d) : sign * d[index - m_]) / norm;
+      const double nx = (index < m_ ? sign * p.A.row(index).dot(x) : sign * x[index - m_]) / norm;
+      if (nd < -1e-9 * d2) t = std::min(t, std::max(0.0, nx - rhs / norm) / -nd);
     });
-    return !blocked;
+    return t;
   }
 
   // ||H x + g - G'lambda||_inf for the original H and g (the problem's own units), lambda the
