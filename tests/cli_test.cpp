@@ -150,6 +150,29 @@ TEST(CliBench, ReplaysTheSameCyclesThroughEverySolverAndForm) {
   EXPECT_NE(r.out.find("median_us"), std::string::npos);
 }
 
+// A folder of dumps: one row per dump and solver (the *.expect.json references beside the
+// Maros-Meszaros dumps are skipped), then one pooled row per solver.
+TEST(CliBench, AFolderOfDumpsGivesARowPerDumpAndAPooledRow) {
+  const std::string out = (fs::temp_directory_path() / "vfkit_bench_qp_test.json").string();
+  const CliRun r = vfkit(std::string("bench --qp ") + VFKIT_SOURCE_DIR +
+                         "/tests/data/maros_meszaros --solvers qp --json " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream in(out);
+  const auto rows = nlohmann::json::parse(in)["rows"];
+  fs::remove(out);
+  ASSERT_EQ(rows.size(), 21u);
+  for (std::size_t i = 0; i < 20; ++i) {
+    EXPECT_EQ(rows[i]["cycles"], 1);
+    EXPECT_NE(rows[i]["problem"].get<std::string>().find(".json"), std::string::npos);
+    EXPECT_EQ(rows[i]["problem"].get<std::string>().find(".expect.json"), std::string::npos);
+    EXPECT_EQ(rows[i]["failures"], 0) << rows[i]["problem"];
+  }
+  EXPECT_NE(rows[0]["problem"].get<std::string>().find("CVXQP1_S.json"), std::string::npos);
+  EXPECT_EQ(rows[20]["problem"], "all 20 dumps");
+  EXPECT_EQ(rows[20]["cycles"], 20);
+  EXPECT_EQ(rows[20]["failures"], 0);
+}
+
 TEST(CliBench, UnknownSolversAreBadInput) {
   const CliRun r = vfkit(std::string("bench ") + VFKIT_SOURCE_DIR +
                          "/configs/port_and_path_soft_linear.json --solvers qp,cplex");

@@ -223,24 +223,43 @@ std::vector<Row> bench_fixtures(const Args& args, const PluginRegistry& registry
   return rows;
 }
 
+// The dumps named on the command line; a folder stands for its *.json files in name order,
+// except *.expect.json (the reference answers that sit beside a standard set's dumps).
+std::vector<std::string> dump_files(const Args& args) {
+  std::vector<std::string> files;
+  for (const std::string& arg : args.positional) {
+    if (!std::filesystem::is_directory(arg)) {
+      files.push_back(arg);
+      continue;
+    }
+    std::vector<std::string> found;
+    for (const auto& entry : std::filesystem::directory_iterator(arg)) {
+      const std::string name = entry.path().filename().string();
+      const bool reference =
+          name.size() > 12 && name.compare(name.size() - 12, 12, ".expect.json") == 0;
+      if (entry.is_regular_file() && entry.path().extension() == ".json" && !reference)
+        found.push_back(entry.path().string());
+    }
+    if (found.empty()) throw InputError("", "folder '" + arg + "' holds no *.json dumps");
+    std::sort(found.begin(), found.end());
+    files.insert(files.end(), found.begin(), found.end());
+  }
+  return files;
+}
+
+// One row per dump and solver (the dump's gap is to the best exact answer among the solvers
+// on that dump), then one pooled row per solver over every dump.
 std::vector<Row> bench_dumps(const Args& args, const PluginRegistry& registry,
                              const std::vector<std::string>& solvers) {
+  const std::vector<std::string> files = dump_files(args);
   std::vector<Problem> problems;
-  for (const std::string& file : args.positional) problems.push_back(load_problem(file));
+  for (const std::string& file : files) problems.push_back(load_problem(file));
   std::vector<Row> rows;
-  for (const std::string& solver_name : solvers) {
-    Row row{solver_name,
-            args.positional.size() == 1 ? args.positional[0] : "dumps",
-            "dump",
-            0,
-            {},
-            {},
-            {},
-            0,
-            0,
-            0,
-            0};
-    for (const Problem& p : problems) {
+  for (std::size_t d = 0; d < problems.size(); ++d) {
+    const Problem& p = problems[d];
+    const std::size_t first = rows.size();
+    for (const std::string& solver_name : solvers) {
+      Row row{solver_name, files[d], "dump", 0, {}, {}, {}, 0, 0, 0, 0};
       PluginPtr<Solver> solver = registry.create_solver(solver_name, Json::object(), {});
       solver->configure(p.shape);
       // Cold solves, repeated to see past timer resolution: the median of 11.
@@ -264,10 +283,27 @@ std::vector<Row> bench_dumps(const Args& args, const PluginRegistry& registry,
         row.violations.push_back(p.linear_violation(x));
         row.max_violation = std::max(row.max_violation, p.linear_violation(x));
       }
+      rows.push_back(std::move(row));
     }
-    rows.push_back(std::move(row));
+    fill_gaps(rows, first);
   }
-  fill_gaps(rows, 0);
+  if (problems.size() > 1) {
+    const std::string pooled = "all " + std::to_string(problems.size()) + " dumps";
+    for (std::size_t s = 0; s < solvers.size(); ++s) {
+      Row sum{solvers[s], pooled, "dump", 0, {}, {}, {}, 0, 0, 0, 0};
+      for (std::size_t d = 0; d < problems.size(); ++d) {
+        const Row& r = rows[d * solvers.size() + s];
+        sum.times_us.insert(sum.times_us.end(), r.times_us.begin(), r.times_us.end());
+        sum.objectives.insert(sum.objectives.end(), r.objectives.begin(), r.objectives.end());
+        sum.violations.insert(sum.violations.end(), r.violations.begin(), r.violations.end());
+        sum.iterations_sum += r.iterations_sum;
+        sum.failures += r.failures;
+        sum.max_violation = std::max(sum.max_violation, r.max_violation);
+        sum.objective_gap = std::max(sum.objective_gap, r.objective_gap);
+      }
+      rows.push_back(std::move(sum));
+    }
+  }
   return rows;
 }
 
@@ -326,7 +362,7 @@ const bool registered = register_command({
     "benchmark solvers and forms on the same recorded cycles (Table III)",
     "usage: vfkit bench FIXTURE.json... [--solvers LIST] [--hyperplanes LIST] [--cycles N]\n"
     "                   [--json OUT] [--plot OUT.png]\n"
-    "       vfkit bench --qp DUMP.json... [--solvers LIST] [--json OUT]\n\n"
+    "       vfkit bench --qp DUMP.json|FOLDER... [--solvers LIST] [--json OUT]\n\n"
     "Runs each fixture's scenario once with its own solver and records q and the user's\n"
     "wrench per cycle (at most --cycles, default 1000), then replays exactly those cycles\n"
     "through every solver (default: all solver plugins) in the linear form with each N of\n"
@@ -335,8 +371,10 @@ const bool registered = register_command({
     "iterations, failures, the worst relative objective gap to the best exact solution on the "
     "same\n"
     "cycles, and the worst violation (m or rad) of the exact (nonlinear) constraint on the\n"
-    "linearised state. --qp replays QP dumps (`vfkit step --dump-qp`) instead, cold, each\n"
-    "solve repeated 11 times (median).\n\n"
+    "linearised state. --qp solves QP dumps (`vfkit step --dump-qp`, or a folder of them such as\n"
+    "tests/data/maros_meszaros: its *.json except *.expect.json) instead, cold, each solve\n"
+    "repeated 11 times (median): one row per dump and solver (gap to the best exact answer on\n"
+    "that dump), then one pooled row per solver over all dumps.\n\n"
     "example: vfkit bench configs/port_and_path_soft_linear.json --solvers qp,lsi,sqp\n"
     "         --hyperplanes 4,8,16,32 --cycles 500 --json table3.json\n",
     {"solvers", "hyperplanes", "cycles", "json", "plot"},
