@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "allocation_counter.h"
 #include "conformance_suite.h"
@@ -16,8 +17,13 @@ VFKIT_QP_CONFORMANCE(LsiConformance, "lsi", Json::object(), {});
 
 TEST(Lsi, SolveAllocatesNothing) {
   PluginRegistry registry;
-  for (const Problem& p :
-       {conformance::make_hard_one_frame(16, 4u), conformance::make_soft_two_frame(16, 5u)}) {
+  std::vector<Problem> problems = {conformance::make_hard_one_frame(16, 4u),
+                                   conformance::make_soft_two_frame(16, 5u)};
+  // Semidefinite H: the proximal path.
+  for (const auto& c : conformance::maros_meszaros_cases()) {
+    if (c.name == "HS52" || c.name == "QAFIRO") problems.push_back(c.problem);
+  }
+  for (const Problem& p : problems) {
     auto solver = registry.create_solver("lsi", Json::object(), {});
     solver->configure(p.shape);
     VectorX x = VectorX::Zero(p.shape.n());

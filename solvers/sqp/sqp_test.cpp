@@ -645,5 +645,30 @@ TEST(Sqp, MarosMeszarosNeverWronglyOptimalNeverRejectsAKktPoint) {
   std::printf("sqp: %d of 20 Maros-Meszaros problems to 1e-9\n", solved);
 }
 
+// The sign-constrained multiplier fit of the KKT check allocates nothing: HS53 and QPCBLEND
+// are accepted only through it (their least-squares multipliers clip to a residual).
+TEST(Sqp, SignConstrainedKktFitAllocatesNothing) {
+  PluginRegistry registry;
+  for (const conformance::MarosMeszarosCase& c : conformance::maros_meszaros_cases()) {
+    if (c.name != "HS53" && c.name != "QPCBLEND") continue;
+    SCOPED_TRACE(c.name);
+    auto solver = registry.create_solver("sqp", Json::object(), {});
+    solver->configure(c.problem.shape);
+    VectorX x = VectorX::Zero(c.problem.shape.n());
+    ASSERT_EQ(solver->solve(c.problem, x).status, SolverStatus::optimal);
+    solver->reset();
+    x.setZero();
+    std::size_t allocations = 0;
+    SolveInfo info;
+    {
+      testing::AllocationScope scope;
+      info = solver->solve(c.problem, x);
+      allocations = scope.allocations();
+    }
+    EXPECT_EQ(info.status, SolverStatus::optimal);
+    EXPECT_EQ(allocations, kNloptArrays);
+  }
+}
+
 }  // namespace
 }  // namespace vfkit
