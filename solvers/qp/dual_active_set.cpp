@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include <Eigen/Cholesky>
@@ -66,8 +67,8 @@ void invert_lower(const Eigen::Ref<const MatrixX>& L, Eigen::Ref<MatrixX> X,
 constexpr int kSmallCholesky = 24;
 
 // In-place lower Cholesky factor of the lower triangle of A (left-looking, column by column).
-// False if a pivot is not positive.
-bool small_cholesky(Eigen::Ref<MatrixX> A) noexcept {
+// Returns -1, or the first column whose pivot is not positive (its value in `pivot_value`).
+int small_cholesky(Eigen::Ref<MatrixX> A, double& pivot_value) noexcept {
   const Eigen::Index n = A.rows();
   for (Eigen::Index c = 0; c < n; ++c) {
     double* col = &A(0, c);
@@ -76,13 +77,16 @@ bool small_cholesky(Eigen::Ref<MatrixX> A) noexcept {
       const double f = ck[c];
       for (Eigen::Index r = c; r < n; ++r) col[r] -= f * ck[r];
     }
-    if (!(col[c] > 0.0)) return false;
+    if (!(col[c] > 0.0)) {
+      pivot_value = col[c];
+      return static_cast<int>(c);
+    }
     const double pivot = std::sqrt(col[c]);
     const double inv = 1.0 / pivot;
     col[c] = pivot;
     for (Eigen::Index r = c + 1; r < n; ++r) col[r] *= inv;
   }
-  return true;
+  return -1;
 }
 
 }  // namespace
@@ -257,12 +261,20 @@ DualActiveSet::Factor DualActiveSet::factorise(const Problem& p) noexcept {
       for (int r = c; r < nd_; ++r) Ld(r, c) = p.H(dense_idx_[r], dense_idx_[c]);
   }
   double hmax = Ld.diagonal().cwiseAbs().maxCoeff();
+  failed_pivot_ = -1;
   if (nd_ <= kSmallCholesky) {
-    if (!small_cholesky(Ld)) return Factor::not_positive;
+    failed_pivot_ = small_cholesky(Ld, failed_value_);
+    if (failed_pivot_ >= 0) return Factor::not_positive;
   } else {
     Eigen::Ref<MatrixX> Lr(Ld);
     Eigen::LLT<Eigen::Ref<MatrixX>> llt(Lr);
-    if (llt.info() != Eigen::Success) return Factor::not_positive;
+    if (llt.info() != Eigen::Success) {
+      // Failure path only: the left-looking factorisation of a fresh copy finds which pivot.
+      for (int c = 0; c < nd_; ++c)
+        for (int r = c; r < nd_; ++r) Ld(r, c) = p.H(dense_idx_[r], dense_idx_[c]);
+      failed_pivot_ = small_cholesky(Ld, failed_value_);
+      return Factor::not_positive;
+    }
   }
   // Strict convexity, relative to the scale of H: the smallest pivot must not be rounding noise.
   const double pmin = Ld.diagonal().minCoeff();
@@ -1040,9 +1052,6 @@ void DualActiveSet::keep_active_set() noexcept {
 
 namespace {
 
-constexpr const char* kReasonNotConvex =
-    "H is not positive semidefinite: a Cholesky pivot of H + eps I (eps = 1e-6 max H_ii) is "
-    "not positive, so H has an eigenvalue below -eps (the problem is not convex)";
 constexpr const char* kReasonEmptyRow =
     "a constraint can never hold: a row of zeros with a non-zero bound, or a lower bound of "
     "+inf or an upper bound of -inf";
@@ -1142,7 +1151,14 @@ SolveInfo DualActiveSet::solve_proximal(const Problem& p, Eigen::Ref<VectorX> x,
   neff_ = nd_;
   if (factorise(prox_) != Factor::ok) {
     warm_count_ = 0;
-    return finish(SolverStatus::numerical_error, kReasonNotConvex);
+    // Which pivot and how far below zero, in the solver's own buffer (no allocation).
+    const int variable = failed_pivot_ >= 0 ? dense_idx_[failed_pivot_] : -1;
+    std::snprintf(reason_, sizeof reason_,
+                  "H is not positive semidefinite: the Cholesky pivot of variable %d in H + eps I "
+                  "(eps = %.3g) is %.3g, not positive, so H has an eigenvalue below -eps (the "
+                  "problem is not convex)",
+                  variable, prox_eps_, failed_value_);
+    return finish(SolverStatus::numerical_error, reason_);
   }
   const double gmax = p.g.lpNorm<Eigen::Infinity>();
   xk_.setZero();

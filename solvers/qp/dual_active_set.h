@@ -64,6 +64,10 @@ class DualActiveSet {
   int last_proximal_iterations() const noexcept { return prox_iterations_; }
   /// The proximal weight eps of the last solve (0: H was positive definite).
   double last_proximal_weight() const noexcept { return prox_eps_; }
+  /// The variable whose Cholesky pivot was not positive in the last factorisation (-1: none).
+  int last_failed_pivot() const noexcept {
+    return failed_pivot_ >= 0 ? dense_idx_[failed_pivot_] : -1;
+  }
 
  private:
   enum class Outcome { ok, infeasible, max_iterations, numerical_error };
@@ -172,6 +176,9 @@ class DualActiveSet {
   VectorX xnext_;  // n: the outer iterate x_k+1
   VectorX hd_;     // n: H (x_k+1 - x_k), the curvature of the step
   double prox_eps_ = 0.0;
+  int failed_pivot_ = -1;      // dense position of the Cholesky pivot that was not positive
+  double failed_value_ = 0.0;  // its value (the Schur complement before the square root)
+  char reason_[256] = {};      // a reason with numbers, valid until the next solve
   int prox_iterations_ = 0;
   bool hot_valid_ = false;  // J_'s first q_ columns and R_ hold the hot start's V and chol(G)
 

@@ -133,6 +133,14 @@ TEST(Qp, NonConvexHessianIsANumericalErrorThatSaysSo) {
   ASSERT_NE(info.reason, nullptr);
   EXPECT_NE(std::string(info.reason).find("not positive semidefinite"), std::string::npos)
       << info.reason;
+  // Which pivot and how small: H + eps I = [1 2; 2 1] + eps I fails at variable 1 with the
+  // Schur complement 1 + eps - 4 / (1 + eps), about -3.
+  EXPECT_NE(std::string(info.reason).find("variable 1"), std::string::npos) << info.reason;
+  EXPECT_NE(std::string(info.reason).find("is -3"), std::string::npos) << info.reason;
+  qp::DualActiveSet s;
+  s.configure(2, 0);
+  ASSERT_EQ(s.solve(p, x).status, SolverStatus::numerical_error);
+  EXPECT_EQ(s.last_failed_pivot(), 1);
 }
 
 // The Maros-Meszaros subset (tests/data/maros_meszaros, certified references): every problem,

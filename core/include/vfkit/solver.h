@@ -29,8 +29,9 @@ struct SolveInfo {
   double objective = 0.0;      ///< 0.5 x'Hx + g'x at the returned x
   double solve_time_us = 0.0;  ///< wall time of solve(), microseconds
   double kkt_residual = 0.0;   ///< infinity norm of the stationarity residual, if computed
-  /// For a status other than optimal, what the solver found (a static string, never freed;
-  /// nullptr when the status says all there is): which pivot failed, which cap was reached.
+  /// For a status other than optimal, what the solver found (nullptr when the status says all
+  /// there is): which pivot failed and how small, which cap was reached. A static string, or
+  /// one in the solver's own buffer, valid until its next solve or its destruction.
   const char* reason = nullptr;
 };
 
