@@ -68,6 +68,7 @@ int run(const Args& args) {
       {"solve_time_us", result.solve.solve_time_us},
       {"solver",
        {{"status", to_string(result.solve.status)},
+        {"reason", result.solve.reason ? Json(result.solve.reason) : Json(nullptr)},
         {"iterations", result.solve.iterations},
         {"kkt_residual", result.solve.kkt_residual}}},
       {"problem",
@@ -89,7 +90,7 @@ const bool registered = register_command({
     "paper) at the assembly's q0 (or --q), with the user's wrench --input in the input frame\n"
     "(N, N m; default zero). Prints JSON: status, reason, dq, slack, objective,\n"
     "violation, corrections and step_scale (the true-kinematics check: re-solves made and the\n"
-    "fraction of the step commanded), solve_time_us, solver {status, iterations,\n"
+    "fraction of the step commanded), solve_time_us, solver {status, reason, iterations,\n"
     "kkt_residual}, and per fixture its nominal error at q (also when the cycle fails), error\n"
     "after dq on the linearised state and on the true kinematics (true_error), constraint\n"
     "value (<= 0 holds), slack and objective terms.\n"
