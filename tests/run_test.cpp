@@ -407,3 +407,36 @@ TEST(Runner, CommandWritesTraceAndSummary) {
 
 }  // namespace
 }  // namespace vfkit
+
+// ---------------------------------------------------------------------------------------------
+// Every shipped fixture file (configs/ and configs/examples/, the URDF robots' included):
+// it validates (its start inside every forbidden boundary) and 0.3 s of its scenario run
+// without a failed cycle or a hard violation on the true kinematics.
+
+namespace vfkit {
+namespace {
+
+TEST(ShippedConfigs, EveryOneValidatesAndRunsWithoutAFailureOrAHardViolation) {
+  int checked = 0;
+  namespace fs = std::filesystem;
+  for (const fs::path& dir : {kConfigs, kConfigs / "examples"}) {
+    for (const auto& entry : fs::directory_iterator(dir)) {
+      if (entry.path().extension() != ".json") continue;
+      SCOPED_TRACE(entry.path().string());
+      Assembly assembly = load_assembly(entry.path());
+      if (assembly.scenario.is_null()) continue;
+      if (assembly.solver.plugin == "sqp") assembly.solver.params["max_time"] = 0.1;
+      Runner runner(assembly, registry(), 0.3);
+      runner.controller().check_initial_configuration();
+      runner.run();
+      const RunSummary s = runner.summary();
+      EXPECT_EQ(s.failures, 0) << s.first_failure_reason;
+      EXPECT_EQ(s.hard_violations, 0);
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 20);
+}
+
+}  // namespace
+}  // namespace vfkit
