@@ -4,9 +4,9 @@
 //
 // Random closed loops on the shipped URDF robots (Panda, iiwa14, UR5e, UR5, dVRK PSM, a planar
 // 2-link arm), every constrained primitive kind with a closed-form error (point, plane, line,
-// direction, port), hard and soft, linear (qp) and nonlinear (sqp) form, user pushes up to
-// 100 N and 10 N m, starts drawn at random and near singularities, no joint-step bound in the
-// file. After each ok cycle q += dq and the error is measured on orocos KDL's forward
+// direction, port, rotation about a line), hard and soft, linear (qp) and nonlinear (sqp) form,
+// user pushes up to 100 N and 10 N m, starts drawn at random and near singularities, no joint-step
+// bound in the file. After each ok cycle q += dq and the error is measured on orocos KDL's forward
 // kinematics of the URDF (tests/support/kdl_chain.h), with the error's closed form written
 // here: nothing of vfkit's kinematics, task frames or primitives is used to judge.
 //
@@ -47,7 +47,7 @@ const RobotCase kRobots[] = {
     {"planar_2link.urdf", "base", "tip"},
 };
 
-enum class Kind { point, plane, line, direction, port };
+enum class Kind { point, plane, line, direction, port, rotation };
 const char* name_of(Kind k) {
   switch (k) {
     case Kind::point:
@@ -60,6 +60,8 @@ const char* name_of(Kind k) {
       return "maintain_direction";
     case Kind::port:
       return "port";
+    case Kind::rotation:
+      return "rotate_around_line";
   }
   return "";
 }
@@ -88,6 +90,8 @@ struct Geometry {
         const Vector3 d = point - p;
         return (d - z * z.dot(d)).norm();
       }
+      case Kind::rotation:  // the sine of the tool axis' tilt out of the plane normal to l_r
+        return std::abs(z.dot(direction));
     }
     return 0.0;
   }
@@ -145,7 +149,7 @@ class Episode {
     pose(q_, p, z);
 
     g_.kind = kind;
-    const bool angle = kind == Kind::direction;
+    const bool angle = kind == Kind::direction || kind == Kind::rotation;
     g_.limit = angle ? 0.01 + 0.09 * u(rng) : 0.0005 + 0.0095 * u(rng);
     Json params;
     Json frame = {{"name", "tip"}, {"link", robot.tip}};
@@ -174,6 +178,12 @@ class Episode {
         const Vector3 axis = random_unit(rng, false).cross(z).normalized();
         const double tilt = std::asin(0.9 * g_.limit * u(rng));
         g_.direction = Eigen::AngleAxisd(tilt, axis) * z;
+        params = {{"direction", {g_.direction.x(), g_.direction.y(), g_.direction.z()}}};
+        break;
+      }
+      case Kind::rotation: {  // l_r normal to the tool axis, then tilted by less than the limit
+        const Vector3 normal = random_unit(rng, false).cross(z).normalized();
+        g_.direction = (normal + 0.9 * g_.limit * u(rng) * z).normalized();
         params = {{"direction", {g_.direction.x(), g_.direction.y(), g_.direction.z()}}};
         break;
       }
@@ -302,13 +312,15 @@ TEST(TrueKinematics, NoForbiddenBoundaryIsCrossedOnTheRobotBeyondItsTolerance) {
   std::mt19937 rng(20261217);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   Stats stats;
-  const Kind kinds[] = {Kind::point, Kind::plane, Kind::line, Kind::direction, Kind::port};
+  const Kind kinds[] = {Kind::point,     Kind::plane, Kind::line,
+                        Kind::direction, Kind::port,  Kind::rotation};
+  constexpr long kKinds = std::size(kinds);
   for (long e = 0; stats.cycles < total; ++e) {
     constexpr long kRobotCount = std::size(kRobots);
     const RobotCase& robot = kRobots[e % kRobotCount];
-    const Kind kind = kinds[(e / kRobotCount) % 5];
-    const bool soft = (e / (5 * kRobotCount)) % 2 == 1;
-    const bool linear = (e / (10 * kRobotCount)) % 2 == 0;
+    const Kind kind = kinds[(e / kRobotCount) % kKinds];
+    const bool soft = (e / (kKinds * kRobotCount)) % 2 == 1;
+    const bool linear = (e / (2 * kKinds * kRobotCount)) % 2 == 0;
     const bool singular = u(rng) < 0.3;
     Episode episode(robot, kind, soft, linear, singular, rng, registry);
     episode.run(kCyclesPerEpisode, rng, stats);
