@@ -216,8 +216,8 @@ class LsiSolver final : public Solver {
     }
     // NNLS can stop short of the LDP's optimum: its safeguard refuses a column that rounding
     // made enter with a non-positive coefficient, and when no other column may enter it ends
-    // with that column's dual still positive. The x it gives then violates constraints (found
-    // by tests/fuzz/fuzz_qp_solver: infeasible by 23 at a scale of 10); never call it optimal.
+    // with that column's dual still positive, and the x it gives can then violate constraints
+    // by far more than rounding: an x is optimal only if it satisfies them.
     if (!satisfies_constraints(p, x)) return fail(SolverStatus::numerical_error, kReasonViolates);
     info.status = SolverStatus::optimal;
     info.reason = nullptr;

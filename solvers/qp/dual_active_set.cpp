@@ -1033,8 +1033,8 @@ DualActiveSet::Outcome DualActiveSet::active_set(const Problem& p, bool warm) no
   if (outcome == Outcome::infeasible && warm_used_) {
     // A proof of infeasibility from a warm start is checked from a cold one: at a degenerate
     // vertex (more active constraints than variables, a feasible set of one point) the warm
-    // working set led to "infeasible" where the cold path finds the point (fuzz_qp_solver,
-    // regressions/qp_solver/warm_infeasible_at_a_one_point_feasible_set). Failure path only.
+    // working set can reach "infeasible" where the cold path finds the point (the regression
+    // input warm_infeasible_at_a_one_point_feasible_set). Failure path only.
     warm_used_ = false;
     cold_start(p);
     outcome = add_equalities();

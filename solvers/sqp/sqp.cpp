@@ -262,9 +262,9 @@ class SqpSolver final : public Solver {
     sigma_ = std::max(sigma_, initial_violation());
     // The result is judged against the problem's size with each slack in its unscaled
     // Cholesky coordinate (D y): a slack column shrunk by d (scale_slacks) has y_s = y0_s / d,
-    // which says nothing about that size; with d = 1e-29 (a later pass at a slack whose row
-    // had no dq-gradient left) it made sigma 1e18 and the feasibility test as loose
-    // (fuzz_nonlinear: `optimal` 0.7 outside a ball). SLSQP itself keeps sigma.
+    // which says nothing about that size: a tiny d (a later pass at a slack whose row has no
+    // dq-gradient left) would inflate sigma, and loosen the feasibility test by as much.
+    // SLSQP itself keeps sigma.
     const double size = std::max(std::max(step_length(problem), y_.cwiseProduct(col_scale_).norm()),
                                  initial_violation());
     feasibility_scale_ = size > 0.0 && std::isfinite(size) ? std::max(1.0, sigma_ / size) : 1.0;
@@ -775,15 +775,14 @@ class SqpSolver final : public Solver {
         const int before = cols;
         // The column is weighted as at the start (w_nl); the violation is the distance to the
         // linearised boundary at x itself, c / |grad_z c(x)|. The start's weight is not a
-        // distance here: where it came from sqrt(2|c|) (a length in x, not in z) it
-        // understated violations by the problem's scale (1e3 at dq ~ 1e-3: fuzz_nonlinear).
+        // distance here: where it came from sqrt(2|c|) (a length in x, not in z) it would
+        // understate violations by the problem's scale.
         // A slack counts at most kSlackDominance times dq's part of the gradient, as in
         // scale_slacks: a start where the row's dq-gradient vanished (a ball's centre) leaves
-        // a nearly free slack unscaled, its z-gradient 1e4 times dq's, and a violation that
-        // the slack could fix invisible (fuzz_nonlinear: `optimal` 5e-3 m outside two soft
-        // balls at dq ~ 0.1). And it counts only for the part of c it can take up before its
-        // cap: beyond that dq alone must move (a slack at its cap hid a violation of 4e-7 of
-        // the problem's scale). The violation then stays, for restore_feasibility to fix.
+        // a nearly free slack unscaled, its z-gradient 1e4 times dq's, which would make a
+        // violation the slack could fix look negligible. And it counts only for the part of c
+        // it can take up before its cap: beyond that dq alone must move, and the violation
+        // stays, for restore_feasibility to fix.
         const double v = w_nl_[j] * c_[j] / sigma_;
         double distance = v;
         if (c_[j] > 0.0) {
@@ -866,8 +865,8 @@ class SqpSolver final : public Solver {
     // Complementarity too: a constraint counted active within active_tol that is not quite
     // active may not carry a large multiplier. Two nearly parallel ones (a nearly free
     // slack's cap and its row, whose whole range in z is 1e-9 when the slack column is left
-    // unscaled) otherwise cancel with multipliers of 2e6 and supply any dq-gradient:
-    // fuzz_nonlinear, `optimal` 2.5 % above the optimum with the slack 20 % below its cap.
+    // unscaled) could otherwise cancel with huge multipliers and supply any dq-gradient,
+    // making a point that is not optimal pass the stationarity test.
     auto complementarity_of = [&]() {
       double c = 0.0;
       for (int k = 0; k < cols; ++k) {
