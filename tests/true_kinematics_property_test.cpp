@@ -24,6 +24,7 @@
 #include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/chainjnttojacsolver.hpp>
 
+#include "allocation_counter.h"
 #include "kdl_chain.h"
 #include "vfkit/controller.h"
 
@@ -105,6 +106,8 @@ Vector3 random_unit(std::mt19937& rng, bool planar) {
 
 struct Stats {
   long cycles = 0, ok = 0, corrected = 0, shortened = 0;
+  long corrections_counted = 0;      // cycles with a correction or a shortened step
+  std::size_t allocations = 0;       // by the controller's step() in linear-form episodes
   std::map<std::string, long> held;  // status: reason -> cycles
   double worst_excess = -1.0;        // true error minus (limit + tolerance), over ok cycles
   std::string worst_case;
@@ -218,6 +221,7 @@ class Episode {
                                     {"params", params},
                                     {"constraint", constraint}},
                                    follow(u(rng) < 0.5)});
+    linear_ = linear;
     label_ = std::string(robot.file) + " " + name_of(kind) + (soft ? " soft " : " hard ") +
              (linear ? "linear" : "nonlinear") + (singular ? " singular" : "");
     controller_ = std::make_unique<Controller>(parse_assembly(doc, ".", "episode.json"), registry);
@@ -237,7 +241,12 @@ class Episode {
         w << 100.0 * size * random_unit(rng, false), 10.0 * size * random_unit(rng, false);
       }
       dq.setConstant(7.0);
+      const std::size_t before_step = testing::allocation_count();
       const CycleResult r = c.step(q_, w, dq);
+      // The cycle allocates nothing after the first, corrections and shortening included
+      // (qp; sqp keeps NLopt's work array per solve, docs/safety.md).
+      if (k > 0 && linear_) stats.allocations += testing::allocation_count() - before_step;
+      if (r.corrections > 0 || r.step_scale < 1.0) ++stats.corrections_counted;
       ++stats.cycles;
       ASSERT_TRUE(dq.allFinite()) << label_;
       if (r.status != CycleStatus::ok) {
@@ -301,6 +310,7 @@ class Episode {
   VectorX q_;
   Geometry g_;
   std::string label_;
+  bool linear_ = true;
   std::unique_ptr<Controller> controller_;
 };
 
@@ -333,6 +343,8 @@ TEST(TrueKinematics, NoForbiddenBoundaryIsCrossedOnTheRobotBeyondItsTolerance) {
       stats.worst_case.c_str());
   for (const auto& [why, n] : stats.held) std::printf("  held %ld: %s\n", n, why.c_str());
   EXPECT_GT(stats.ok, stats.cycles / 2) << "the controller holds more than it moves";
+  EXPECT_GT(stats.corrections_counted, 0) << "the correction path was not exercised";
+  EXPECT_EQ(stats.allocations, 0u) << "qp cycles allocated, corrections included";
 }
 
 }  // namespace
