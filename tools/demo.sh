@@ -28,7 +28,8 @@ for f in s["fixtures"]:
     r = f["regions"]
     print(f"  {f['name']:>6} ({f['primitive']}, {f['form']}{', soft' if f['soft'] else ''}): "
           f"max error {f['max_error'] * 1e3:.4f} mm; preferred {r['preferred'] * 1e3:g} mm, "
-          f"limit {r['limit'] * 1e3:g} mm, enforced {r['enforced'] * 1e3:.4f} mm")
+          f"limit {r['limit'] * 1e3:g} mm, enforced {r['enforced'] * 1e3:.4f} mm "
+          f"+ tolerance {f['tolerance'] * 1e6:g} um")
 d = sys.argv[1].rsplit('/', 1)[0]
 print(f"  figures: {d}/fig8_trajectories.png (Figure 8), {d}/trajectories.png, errors.png, "
       "objective.png, solve_time.png")
