@@ -5,8 +5,8 @@
 // 60 times plus one more window of 10^4 cycles, 1006000 cycles in all (1006 s of control at
 // 1 kHz). Checked:
 //  - every cycle is ok and, on the robot's true forward kinematics after q += dq, every
-//    fixture's error stays within its enforced boundary (the limit times the circumscribing
-//    polygon's circumradius, as `vfkit run` measures it) plus the scenario's tolerance;
+//    fixture's error stays within its enforced boundary (the limit, for the default inscribed
+//    polygon, as `vfkit run` measures it) plus the scenario's tolerance;
 //  - no drift: the largest true error of the last 10^4 cycles is no larger than that of the
 //    first 10^4 (the same phase of the profile), every full period after the first has the
 //    same largest true error to 1e-8 m, and the null-space wander of q settles;
@@ -67,13 +67,16 @@ TEST(Soak, PortAndPathOverAMillionCyclesNoDriftNoGrowthNoAllocation) {
         .name;
   };
   // The boundary the linear form enforces, from the polygon's geometry (independent of the
-  // evaluator's enforced()): the limit times 1 / cos(pi / N), the N-gon's circumradius.
+  // evaluator's enforced()): the inscribed N-gon's vertices lie on the limit's circle; the
+  // circumscribed one's at the limit times 1 / cos(pi / N).
   std::vector<double> enforced;
   for (int i : constrained) {
     const ConstraintSpec& c = assembly.fixtures[static_cast<std::size_t>(i)].constraint;
     ASSERT_EQ(c.form, "linear");
     ASSERT_EQ(truth.shape(i), ErrorShape::polygon);
-    enforced.push_back(std::max(c.limit, c.preferred) / std::cos(std::numbers::pi / c.hyperplanes));
+    const double limit = std::max(c.limit, c.preferred);
+    enforced.push_back(
+        c.polytope == "circumscribed" ? limit / std::cos(std::numbers::pi / c.hyperplanes) : limit);
     EXPECT_NEAR(truth.enforced(i), enforced.back(), 1e-15);
   }
   std::vector<double> all_errors(static_cast<std::size_t>(truth.size()));
