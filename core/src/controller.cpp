@@ -62,6 +62,8 @@ struct Fixture {
   // How far this cycle's correction pulls the forbidden boundary in (region units), after the
   // true kinematics at q + dq passed it; 0 outside a correction.
   double shrink = 0.0;
+  // The error at dq = 0 this cycle (region units), written by assemble().
+  Vector3 e0 = Vector3::Zero();
 
   // The constraint's right-hand side this cycle (region units: a face offset for the linear
   // form, a radius or a half-space level otherwise) and the bound of each slack. A shrink eats
@@ -404,14 +406,18 @@ void Controller::Impl::assemble(const Eigen::Ref<const VectorX>& q) noexcept {
       H.noalias() += J.transpose().lazyProduct(task_joint);
       g.noalias() -= J.transpose().lazyProduct(pull);
     }
-    if (f.layout.linear()) {
-      const int dim = f.layout.dim;
+    if (f.layout.constrained()) {
       ErrorValue value;
       f.primitive->error(Vector6::Zero(), value);
-      auto error_rows = error_joint.topRows(dim);
-      error_rows.noalias() = value.de_ddx.topRows(dim).lazyProduct(J);
-      const auto normals = f.layout.normals.leftCols(dim);
-      problem.A.block(f.first_row, 0, f.layout.rows, n).noalias() = normals.lazyProduct(error_rows);
+      f.e0 = value.e;
+      if (f.layout.linear()) {
+        const int dim = f.layout.dim;
+        auto error_rows = error_joint.topRows(dim);
+        error_rows.noalias() = value.de_ddx.topRows(dim).lazyProduct(J);
+        const auto normals = f.layout.normals.leftCols(dim);
+        problem.A.block(f.first_row, 0, f.layout.rows, n).noalias() =
+            normals.lazyProduct(error_rows);
+      }
     }
     write_levels(f);
   }
@@ -448,16 +454,13 @@ void Controller::Impl::write_levels(const Fixture& f) noexcept {
   for (int k = 0; k < f.layout.slacks; ++k) problem.ub[dof + f.first_slack + k] = slack_bound;
   if (!f.layout.linear()) return;
   const int dim = f.layout.dim;
-  ErrorValue value;
-  f.primitive->error(Vector6::Zero(), value);
   const auto normals = f.layout.normals.leftCols(dim);
-  problem.ubA.segment(f.first_row, f.layout.rows).noalias() =
-      -normals.lazyProduct(value.e.head(dim));
+  problem.ubA.segment(f.first_row, f.layout.rows).noalias() = -normals.lazyProduct(f.e0.head(dim));
   problem.ubA.segment(f.first_row, f.layout.rows).array() += level;
 }
 
-// The nonlinear form: a half-space e(dx) <= level + s; a region 0.5 ||e(dx)||^2 <= 0.5 (level +
-// s)^2, the exact ball of radius level + s with s in region units, smooth in dx and s.
+// The nonlinear form: a half-space e(dx) <= level + s; a hard region 0.5 ||e(dx)||^2 <= 0.5
+// level^2; a band (||e(dx)||^2 - level^2) / (preferred + limit) <= s (nonlinear_ball_band()).
 bool Controller::Impl::evaluate(const Eigen::Ref<const VectorX>& xv, Eigen::Ref<VectorX> c,
                                 Eigen::Ref<MatrixX> dc_dx) const noexcept {
   const int n = dof;
@@ -483,7 +486,7 @@ bool Controller::Impl::evaluate(const Eigen::Ref<const VectorX>& xv, Eigen::Ref<
       c[j] = 0.5 * (value.e.head(dim).squaredNorm() - level * level);
       gradient_task.noalias() = value.e.head(dim).transpose() * value.de_ddx.topRows(dim);
     } else {
-      // (||e||^2 - level^2) / (preferred + limit) <= s: see ball_slack_scale().
+      // (||e||^2 - level^2) / (preferred + limit) <= s: see nonlinear_ball_band().
       const double scale = 1.0 / (f.layout.preferred + f.layout.limit);
       c[j] = scale * (value.e.head(dim).squaredNorm() - level * level) - s;
       gradient_task.noalias() =
@@ -628,10 +631,8 @@ bool Controller::Impl::hold_true_boundaries(const Eigen::Ref<const VectorX>& q,
   for (std::size_t i = 0; i < fixtures.size(); ++i) {
     const Fixture& f = fixtures[i];
     if (!f.layout.constrained()) continue;
-    ErrorValue value;
-    f.primitive->error(Vector6::Zero(), value);
     error_now[i] =
-        f.layout.shape == ErrorShape::halfspace ? value.e[0] : value.e.head(f.layout.dim).norm();
+        f.layout.shape == ErrorShape::halfspace ? f.e0[0] : f.e0.head(f.layout.dim).norm();
   }
   int culprit = -1;
   double excess = 0.0;
