@@ -62,6 +62,9 @@ vfkit_core_test(hostile_files_test
 vfkit_core_test(primitives_integration_test
   DEPENDS planar_nlink qp ipopt stay_on_point maintain_direction move_along_line rotate_around_line
           stay_above_plane follow_curve port follow_input)
+# Soft bands as springs of a declared stiffness, and the feedback wrench (docs/fixture-format.md).
+vfkit_core_test(soft_stiffness_test
+  DEPENDS planar_nlink urdf stay_above_plane port follow_input qp sqp)
 
 # Soak: over 10^6 cycles of the port-and-path scenario (label `long`).
 vfkit_core_test(soak_test LINK vfkit_test_support DEPENDS steady_hand follow_curve port follow_input qp)

@@ -129,8 +129,8 @@ INSTANTIATE_TEST_SUITE_P(
                 "port.json: fixtures[0].constraint.limit: expected a number >= preferred (0.001), "
                 "got 0.0005"},
         BadCase{"/fixtures/0/constraint/slack_weight", nullptr,
-                "port.json: fixtures[0].constraint.slack_weight: a soft constraint (limit > "
-                "preferred) needs a positive slack_weight"},
+                "port.json: fixtures[0].constraint.stiffness: a soft constraint (limit > "
+                "preferred) needs a positive stiffness (N/m or N m/rad) or slack_weight"},
         BadCase{"/fixtures/1/name", "point",
                 "port.json: fixtures[1].name: duplicate fixture name 'point'"},
         BadCase{"/input/frame", "hand",

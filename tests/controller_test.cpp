@@ -302,8 +302,8 @@ TEST(Controller, AStartOutsideTheJointLimitsIsAnInputError) {
 }
 
 TEST(Controller, AProblemTooLargeToHoldIsAnInputErrorNotAnAllocationFailure) {
-  // 8 soft fixtures of 256 faces (a slack per face) on a 1000-joint arm: n = 3048 variables,
-  // m = 2048 rows, (n + m) n = 15.5 million entries in H and A, past the 8.4 million cap.
+  // 32 soft fixtures of 256 faces (one slack each) on a 1000-joint arm: n = 1032 variables,
+  // m = 8192 rows, (n + m) n = 9.5 million entries in H and A, past the 8.4 million cap.
   Json doc = point_assembly({{"form", "linear"},
                              {"hyperplanes", 256},
                              {"preferred", 0.001},
@@ -312,14 +312,14 @@ TEST(Controller, AProblemTooLargeToHoldIsAnInputErrorNotAnAllocationFailure) {
   doc["robot"]["params"]["links"] = std::vector<double>(1000, 0.001);
   doc["robot"].erase("q0");
   const Json point = doc["fixtures"][0];
-  for (int i = 1; i < 8; ++i) {
+  for (int i = 1; i < 32; ++i) {
     Json f = point;
     f["name"] = "point" + std::to_string(i);
     doc["fixtures"].push_back(f);
   }
   EXPECT_EQ(build_error(doc),
             "test.json: fixtures: expected a problem of at most 8388608 entries in H and A, "
-            "(n + m) n, got n = 3048 variables (1000 joints, 2048 slacks) and m = 2048 rows: "
+            "(n + m) n, got n = 1032 variables (1000 joints, 32 slacks) and m = 8192 rows: "
             "fewer fixtures, fewer hyperplanes or the nonlinear form");
 }
 
@@ -353,8 +353,8 @@ TEST(Controller, AnAssemblyEditedInCppIsCheckedAgainWhenTheControllerIsBuilt) {
             "'Linear'");
   // A band with no stiffness, and a limit inside the preferred region.
   EXPECT_EQ(error_after([](Assembly& a) { a.fixtures[0].constraint.limit = 0.002; }),
-            "test.json: fixtures[0].constraint.slack_weight: a soft constraint (limit > "
-            "preferred) needs a positive slack_weight");
+            "test.json: fixtures[0].constraint.stiffness: a soft constraint (limit > "
+            "preferred) needs a positive stiffness (N/m or N m/rad) or slack_weight");
   EXPECT_EQ(error_after([](Assembly& a) { a.fixtures[0].constraint.limit = -1.0; }),
             "test.json: fixtures[0].constraint.limit: expected a number >= preferred (0.001), "
             "got -1");
@@ -448,9 +448,9 @@ TEST(Controller, TheDefaultStepBoundFollowsTheSmallestRegion) {
   for (int j = 0; j < 3; ++j) EXPECT_NEAR(p.ub[j], std::sqrt(0.002), 1e-15);
 }
 
-// The slack is a distance in both forms and its bound is the band: at equilibrium the push
-// balances the slack's cost, w_f k F T = w_s^2 s ds/dd (d the penetration), with s = d along
-// a linear face and s = d (d + 2 p) / (p + L) in the nonlinear ball's band (controller.cpp).
+// The slack is the penetration d in both forms (along a linear face, past the nonlinear
+// ball's radius) and its bound is the band: at equilibrium the push balances the slack's cost,
+// w_f k F T = w_s^2 d.
 TEST(Controller, OneSlackWeightMeansTheSamePenaltyInBothForms) {
   for (double slack_weight : {0.3, 1.0, 1e3}) {
     double penetration[2] = {0, 0};
@@ -477,17 +477,9 @@ TEST(Controller, OneSlackWeightMeansTheSamePenaltyInBothForms) {
     }
     // w_f = 1 (follow_input), k T = 1e-5 m/N, F = 2 N.
     const double push = 1e-5 * 2.0 / (slack_weight * slack_weight);
-    const double expected_linear = push;
-    const double p = 0.001, l = 0.003;
-    double lo = 0.0, hi = l - p;  // bisection on d (d + 2p)/(p + l) * 2 (d + p)/(p + l) = push
-    for (int k = 0; k < 200; ++k) {
-      const double d = 0.5 * (lo + hi);
-      (d * (d + 2 * p) * 2 * (d + p) / ((p + l) * (p + l)) < push ? lo : hi) = d;
-    }
-    const double expected_nonlinear = lo;
-    EXPECT_NEAR(penetration[0], expected_linear, 0.05 * expected_linear + 2e-6)
-        << "linear, w_s " << slack_weight;
-    EXPECT_NEAR(penetration[1], expected_nonlinear, 0.05 * expected_nonlinear + 2e-6)
+    const double expected = std::min(push, 0.003 - 0.001);
+    EXPECT_NEAR(penetration[0], expected, 0.05 * expected + 2e-6) << "linear, w_s " << slack_weight;
+    EXPECT_NEAR(penetration[1], expected, 0.05 * expected + 2e-6)
         << "nonlinear, w_s " << slack_weight;
   }
 }

@@ -78,10 +78,17 @@ void ConstraintSpec::describe(ParamSchema<ConstraintSpec>& s) {
                         "the safety region (default: preferred, a strictly hard constraint)"});
   s.add("slack_weight", &ConstraintSpec::slack_weight,
         {.unit = "1/(region unit)",
-         .description = "w_s: stiffness of the safety region, cost w_s^2 s^2 (paper: 1e-3 soft, "
-                        "1e+3 hard); required when limit > preferred",
+         .description = "w_s, the paper's raw weight of the safety region: cost w_s^2 s^2 "
+                        "(paper: 1e-3 soft, 1e+3 hard); its stiffness is w_s^2 / (a k T), "
+                        "so it depends on the period. A band needs it or stiffness",
          .min = 0.0,
          .max = kMaxSlackWeight});
+  s.add("stiffness", &ConstraintSpec::stiffness,
+        {.unit = "N/m or N m/rad",
+         .description = "stiffness K of the safety region: the fixture opposes K x penetration "
+                        "to the user at any period and in either form (instead of slack_weight)",
+         .min = 0.0,
+         .max = kMaxStiffness});
   s.choice("polytope", &ConstraintSpec::polytope, {"inscribed", "circumscribed"},
            {.description = "linear form: inscribed, the N hyperplanes lie inside the region "
                            "(never past limit); circumscribed, they touch it from outside (the "
@@ -333,9 +340,19 @@ void check_assembly(const Assembly& a) {
       throw InputError(path + ".constraint.tolerance",
                        number("a number in [0, ", c.tolerance, 1.0));
     }
-    if (c.soft() && !(c.slack_weight > 0.0)) {
-      throw InputError(path + ".constraint.slack_weight",
-                       "a soft constraint (limit > preferred) needs a positive slack_weight");
+    if (!(c.stiffness >= 0.0 && c.stiffness <= kMaxStiffness)) {
+      throw InputError(path + ".constraint.stiffness",
+                       number("a number in [0, ", c.stiffness, kMaxStiffness));
+    }
+    if (c.stiffness > 0.0 && c.slack_weight > 0.0) {
+      throw InputError(path + ".constraint.stiffness",
+                       "give stiffness or slack_weight, not both (slack_weight is the raw weight "
+                       "that stiffness is converted to)");
+    }
+    if (c.soft() && !(c.slack_weight > 0.0) && !(c.stiffness > 0.0)) {
+      throw InputError(path + ".constraint.stiffness",
+                       "a soft constraint (limit > preferred) needs a positive stiffness "
+                       "(N/m or N m/rad) or slack_weight");
     }
   }
   if (!a.input.frame.empty() && !frame_names.count(a.input.frame)) {

@@ -14,6 +14,8 @@ namespace vfkit {
 /// 1e308 made every cycle overflow. A stiffer band is a hard boundary: set limit = preferred.
 inline constexpr double kMaxFixtureWeight = 1e9;
 inline constexpr double kMaxSlackWeight = 1e6;
+/// A band stiffer than 1e9 N/m (1 um per kN) is a hard boundary: set limit = preferred.
+inline constexpr double kMaxStiffness = 1e9;
 
 /// Throws InputError with the JSON path of the first entry that is wrong.
 void check_assembly(const Assembly& assembly);

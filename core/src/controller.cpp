@@ -55,6 +55,8 @@ struct Fixture {
   int frame = 0;
   double weight = 1.0;
   double slack_weight = 0.0;
+  // The band's stiffness K (N/m or N m/rad): given, or what slack_weight amounts to.
+  double stiffness = 0.0;
   FixtureLayout layout;
   ObjectiveBlock objective;
   int first_row = 0;    // linear rows in A, or the nonlinear constraint's index
@@ -84,17 +86,17 @@ struct Fixture {
     if (ball && level < 0.0) level = 0.0;
   }
 
-  // The nonlinear form's band on a ball: ||e|| <= level + d, penetration d in [0, band], is
-  // posed as (||e||^2 - level^2) / (preferred + limit) <= s, linear in the slack s, which is
-  // smooth where the exact radius is not (at e = 0) and keeps the slack a length: s equals the
-  // penetration at the outer edge (d = limit - preferred) and 2 preferred / (preferred +
-  // limit) times it at the preferred boundary. The outer edge stays exact.
+  // The nonlinear form's band on a ball, ||e|| <= level + s, is posed as m(||e||) <= level + s
+  // with m(r) = (r^2 + r0^2) / (2 r0), the parabola tangent to r at r0 = this cycle's ||e(0)||
+  // (at least the level, or a thousandth of the limit): m >= r, so the outer edge (s at its
+  // bound) is never passed, and m = r with slope 1 at r0, so at equilibrium (dq = 0) the slack
+  // is the penetration and its multiplier the spring force along the normal, as in the linear
+  // form. Smooth everywhere and linear in s, unlike ||e|| itself (not differentiable at 0).
   bool nonlinear_ball_band() const noexcept {
     return layout.soft && !layout.linear() && layout.shape != ErrorShape::halfspace;
   }
-  // The slack value at which the error's norm is `radius`, for a band starting at `level`.
-  double ball_slack(double level, double radius) const noexcept {
-    return (radius * radius - level * level) / (layout.preferred + layout.limit);
+  double ball_tangent_radius(double level) const noexcept {
+    return std::max({e0.head(layout.dim).norm(), level, 1e-3 * layout.limit});
   }
 };
 
@@ -164,6 +166,17 @@ struct Controller::Impl final : NonlinearConstraints {
   Jacobian task_joint;  // 6 x dof: a task-space metric times a frame Jacobian
   Eigen::Matrix<double, 3, Eigen::Dynamic> error_joint;  // de/ddx * J (dim x dof)
   UserCommand user;
+  // The user's admittance as the objectives see it (measure_admittance()): for the
+  // translation and the rotation parts, a = sum of w_i g_i over the fixtures whose objective
+  // follows the input (weight w_i, target g_i dx_d), the mean gain g = a / sum w_i, and the
+  // frame they act on. stiffness = w_s^2 / (a k T) with k the input's gain.
+  double admittance_weight[2] = {0.0, 0.0};
+  double admittance_gain[2] = {0.0, 0.0};
+  int driven_frame = -1;
+  // The feedback wrench's least-squares map from joint torques to a wrench at the driven frame.
+  Eigen::Matrix<double, 6, 6> hand_metric;
+  Eigen::LDLT<Eigen::Matrix<double, 6, 6>> hand_solver;
+  VectorX joint_torque;
   // The true-kinematics check: its own robot, frames and primitives (FixtureErrors), the
   // errors at q and at the candidate q + dq, the candidate, and the last step that passed the
   // linearised checks.
@@ -174,6 +187,8 @@ struct Controller::Impl final : NonlinearConstraints {
   bool evaluate(const Eigen::Ref<const VectorX>& xv, Eigen::Ref<VectorX> c,
                 Eigen::Ref<MatrixX> dc_dx) const noexcept override;
   void build(const PluginRegistry& registry);
+  void measure_admittance();
+  void assign_stiffness();
   void size_problem();
   CycleResult cycle(const Eigen::Ref<const VectorX>& q, const Vector6& wrench) noexcept;
   void assemble(const Eigen::Ref<const VectorX>& q) noexcept;
@@ -184,6 +199,13 @@ struct Controller::Impl final : NonlinearConstraints {
   double true_excess(const Eigen::Ref<const VectorX>& q, int& culprit) noexcept;
   bool hold_true_boundaries(const Eigen::Ref<const VectorX>& q, CycleResult& result) noexcept;
   void report() noexcept;
+  // K T times the input's gain for a fixture of `unit` (m/N or rad/(N m) per unit stiffness):
+  // w_s^2 = K x this. 0 when no objective follows that part of the input.
+  double compliance_per_stiffness(RegionUnit unit) const noexcept;
+  void prepare_hand_map() noexcept;
+  Vector6 hand_wrench(const Eigen::Ref<const VectorX>& torque) noexcept;
+  void feedback(const Eigen::Ref<const VectorX>& dq, CycleResult& result) noexcept;
+  bool user_valid = false;  // this cycle's dx_desired was computed (Step 1 ran)
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -289,6 +311,8 @@ void Controller::Impl::build(const PluginRegistry& registry) {
   }
 
   if (max_step.empty()) step.setConstant(default_joint_step(fixtures));
+  measure_admittance();
+  assign_stiffness();
   try {
     solver = registry.create_solver(assembly.solver.plugin, assembly.solver.params, context);
   } catch (const InputError& e) {
@@ -302,6 +326,84 @@ void Controller::Impl::build(const PluginRegistry& registry) {
   }
   reports.assign(fixtures.size(), FixtureReport{});
   truth = std::make_unique<FixtureErrors>(assembly, registry);
+}
+
+// Finds how the objectives follow the user's input: each primitive's objective target is
+// probed at q0 with unit desired increments dx_d (the map is linear for the shipped
+// primitives: follow_input's target is g dx_d). Not real-time; the primitives' state is
+// rewritten by the first cycle's update().
+void Controller::Impl::measure_admittance() {
+  if (!robot->set_configuration(q0)) return;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    if (!frames[i]->update(*robot, states[i])) return;
+  }
+  double best = 0.0;
+  for (Fixture& f : fixtures) {
+    if (f.objective.rows.rows() == 0 || !(f.weight > 0.0)) continue;
+    const FrameState& state = states[static_cast<std::size_t>(f.frame)];
+    UserCommand probe;
+    probe.period = assembly.period;
+    if (!f.primitive->update(state, probe)) continue;
+    f.primitive->objective(f.objective);
+    const VectorX target0 = f.objective.target;
+    Eigen::Matrix<double, 6, 6> follow = Eigen::Matrix<double, 6, 6>::Zero();  // C' dt/ddx_d
+    constexpr double kProbe = 1e-3;                                            // m or rad
+    for (int k = 0; k < 6; ++k) {
+      probe.dx_desired.setZero();
+      probe.dx_desired[k] = kProbe;
+      if (!f.primitive->update(state, probe)) continue;
+      f.primitive->objective(f.objective);
+      follow.col(k) = f.objective.rows.transpose() * (f.objective.target - target0) / kProbe;
+    }
+    for (int part = 0; part < 2; ++part) {
+      const double gain = follow.block<3, 3>(3 * part, 3 * part).trace() / 3.0;
+      if (!(gain > 1e-12)) continue;
+      admittance_weight[part] += f.weight;
+      admittance_gain[part] += f.weight * gain;
+      if (f.weight * gain > best) {
+        best = f.weight * gain;
+        driven_frame = f.frame;
+      }
+    }
+  }
+  for (int part = 0; part < 2; ++part) {
+    if (admittance_weight[part] > 0.0) admittance_gain[part] /= admittance_weight[part];
+  }
+  joint_torque = VectorX::Zero(dof);
+}
+
+double Controller::Impl::compliance_per_stiffness(RegionUnit unit) const noexcept {
+  const int part = unit == RegionUnit::angle ? 1 : 0;
+  const double input_gain = part == 0 ? assembly.input.force_gain : assembly.input.torque_gain;
+  return admittance_weight[part] * admittance_gain[part] * input_gain * assembly.period;
+}
+
+// The slack weight of every band from its stiffness, or the stiffness its slack weight gives:
+// at equilibrium under a push F the objectives pull with 2 a k T F along the normal and the
+// slack with 2 w_s^2 s, so s = F / K with K = w_s^2 / (a k T), at any lever between the
+// user's hand and the fixture (the pull and the band meet through the same joint torques).
+void Controller::Impl::assign_stiffness() {
+  for (std::size_t i = 0; i < fixtures.size(); ++i) {
+    Fixture& f = fixtures[i];
+    if (!f.layout.soft) continue;
+    const ConstraintSpec& spec = assembly.fixtures[i].constraint;
+    const double per_stiffness = compliance_per_stiffness(f.layout.unit);
+    if (spec.stiffness > 0.0) {
+      if (!(per_stiffness > 0.0)) {
+        const bool angle = f.layout.unit == RegionUnit::angle;
+        throw InputError(
+            "fixtures[" + std::to_string(i) + "].constraint.stiffness",
+            std::string("a stiffness needs an objective that follows the user's ") +
+                (angle ? "torque (follow_input with rotation: true" : "force (follow_input") +
+                " and a weight > 0, and a non-zero input gain): the admittance that turns the "
+                "user's push into motion is what the band resists; or give slack_weight");
+      }
+      f.stiffness = spec.stiffness;
+      f.slack_weight = std::sqrt(spec.stiffness * per_stiffness);
+    } else if (per_stiffness > 0.0) {
+      f.stiffness = f.slack_weight * f.slack_weight / per_stiffness;
+    }
+  }
 }
 
 void Controller::Impl::size_problem() {
@@ -335,7 +437,7 @@ void Controller::Impl::size_problem() {
   for (const Fixture& f : fixtures) {
     for (int k = 0; k < f.layout.slacks; ++k) {
       problem.slacks[static_cast<std::size_t>(f.first_slack + k)] =
-          SlackLink{f.first_row + k, !f.layout.linear()};
+          SlackLink{f.first_row, !f.layout.linear(), f.layout.linear() ? f.layout.rows : 1};
     }
   }
   // The structure that does not depend on q: slack columns and costs, the open lower side of
@@ -350,7 +452,7 @@ void Controller::Impl::size_problem() {
       const int v = dof + f.first_slack + k;
       problem.H(v, v) = h;
       problem.lb[v] = 0.0;
-      if (f.layout.linear()) problem.A(f.first_row + k, v) = -1.0;
+      if (f.layout.linear()) problem.A.col(v).segment(f.first_row, f.layout.rows).setConstant(-1.0);
     }
   }
   x = VectorX::Zero(shape.n());
@@ -450,7 +552,6 @@ void Controller::Impl::write_levels(const Fixture& f) noexcept {
   if (!f.layout.constrained()) return;
   double level = 0.0, slack_bound = 0.0;
   f.levels(level, slack_bound);
-  if (f.nonlinear_ball_band()) slack_bound = f.ball_slack(level, level + slack_bound);
   for (int k = 0; k < f.layout.slacks; ++k) problem.ub[dof + f.first_slack + k] = slack_bound;
   if (!f.layout.linear()) return;
   const int dim = f.layout.dim;
@@ -460,7 +561,7 @@ void Controller::Impl::write_levels(const Fixture& f) noexcept {
 }
 
 // The nonlinear form: a half-space e(dx) <= level + s; a hard region 0.5 ||e(dx)||^2 <= 0.5
-// level^2; a band (||e(dx)||^2 - level^2) / (preferred + limit) <= s (nonlinear_ball_band()).
+// level^2; a band ||e(dx)|| <= level + s, posed smoothly (nonlinear_ball_band()).
 bool Controller::Impl::evaluate(const Eigen::Ref<const VectorX>& xv, Eigen::Ref<VectorX> c,
                                 Eigen::Ref<MatrixX> dc_dx) const noexcept {
   const int n = dof;
@@ -486,11 +587,11 @@ bool Controller::Impl::evaluate(const Eigen::Ref<const VectorX>& xv, Eigen::Ref<
       c[j] = 0.5 * (value.e.head(dim).squaredNorm() - level * level);
       gradient_task.noalias() = value.e.head(dim).transpose() * value.de_ddx.topRows(dim);
     } else {
-      // (||e||^2 - level^2) / (preferred + limit) <= s: see nonlinear_ball_band().
-      const double scale = 1.0 / (f.layout.preferred + f.layout.limit);
-      c[j] = scale * (value.e.head(dim).squaredNorm() - level * level) - s;
+      // m(||e||) - level - s <= 0 with m tangent to ||e|| at r0: see nonlinear_ball_band().
+      const double r0 = f.ball_tangent_radius(level);
+      c[j] = (value.e.head(dim).squaredNorm() + r0 * r0) / (2.0 * r0) - level - s;
       gradient_task.noalias() =
-          (2.0 * scale) * value.e.head(dim).transpose() * value.de_ddx.topRows(dim);
+          (1.0 / r0) * value.e.head(dim).transpose() * value.de_ddx.topRows(dim);
       dc_dx(j, n + f.first_slack) = -1.0;
     }
     dc_dx.row(j).head(n).noalias() = gradient_task * J;
@@ -561,8 +662,8 @@ double Controller::Impl::check_solution(int& culprit) const noexcept {
       for (int k = 0; k < f.layout.rows; ++k) {
         const int r = f.first_row + k;
         double beyond_bound = 0.0;
-        if (k < f.layout.slacks) {
-          const int js = n + f.first_slack + k;
+        if (f.layout.soft) {
+          const int js = n + f.first_slack;
           beyond_bound = std::max(0.0, x[js] - problem.ub[js]);
         }
         excess = std::max(excess, problem.A.row(r).dot(x) - problem.ubA[r] + beyond_bound);
@@ -577,10 +678,7 @@ double Controller::Impl::check_solution(int& culprit) const noexcept {
       f.levels(level, slack_bound);
       const int js = n + f.first_slack;
       const double s = f.layout.soft ? std::min(x[js], problem.ub[js]) : 0.0;
-      const double allowed =
-          f.nonlinear_ball_band()
-              ? std::sqrt(std::max(0.0, level * level + (f.layout.preferred + f.layout.limit) * s))
-              : level + s;
+      const double allowed = level + s;
       excess = f.layout.shape == ErrorShape::halfspace
                    ? value.e[0] - allowed
                    : value.e.head(f.layout.dim).norm() - allowed;
@@ -723,13 +821,103 @@ void Controller::Impl::report() noexcept {
         r.slack = std::max(r.slack, s);
         r.slack_cost += f.slack_weight * f.slack_weight * s * s;
       }
+      // The penetrated face: the row the error presses hardest against (linear form).
+      int deepest = 0;
+      double deepest_value = -kInfinity;
+      for (int k = 0; f.layout.linear() && k < f.layout.rows; ++k) {
+        const int row = f.first_row + k;
+        const double value = problem.A.row(row).head(n).dot(x.head(n)) - problem.ubA[row];
+        if (value > deepest_value) {
+          deepest_value = value;
+          deepest = k;
+        }
+      }
+      r.stiffness = f.stiffness;
+      if (f.layout.soft && f.stiffness > 0.0 && r.slack > 0.0 && driven_frame >= 0) {
+        // The spring pushes back along the outward gradient of the penetrated row (the face
+        // with the deepest slack, or the exact region's normal), as joint torques.
+        r.spring_force = f.stiffness * r.slack;
+        if (f.layout.linear()) {
+          joint_torque = problem.A.row(f.first_row + deepest).head(n).transpose();
+        } else {
+          const int dim = f.layout.dim;
+          const bool halfspace = f.layout.shape == ErrorShape::halfspace;
+          const double norm = value.e.head(dim).norm();
+          Eigen::Matrix<double, 1, 6> gradient_task = value.de_ddx.row(0);
+          if (!halfspace && norm > 0.0) {
+            gradient_task.noalias() =
+                (value.e.head(dim).transpose() / norm) * value.de_ddx.topRows(dim);
+          }
+          joint_torque.noalias() = J.transpose().lazyProduct(gradient_task.transpose());
+        }
+        joint_torque *= -r.spring_force;
+        r.feedback_wrench = hand_wrench(joint_torque);
+      }
     }
   }
+}
+
+// The least-squares wrench at the driven frame for joint torques: (S J J' S + eps) W = S J tau,
+// S keeping the parts (force, torque) an objective follows, in input-frame axes.
+void Controller::Impl::prepare_hand_map() noexcept {
+  const Jacobian& J = states[static_cast<std::size_t>(driven_frame)].J_base;
+  hand_metric.noalias() = J.lazyProduct(J.transpose());
+  for (int part = 0; part < 2; ++part) {
+    if (admittance_weight[part] > 0.0) continue;
+    hand_metric.middleRows<3>(3 * part).setZero();
+    hand_metric.middleCols<3>(3 * part).setZero();
+  }
+  const double eps = 1e-12 * (hand_metric.trace() + 1.0);
+  hand_metric.diagonal().array() += eps;
+  hand_solver.compute(hand_metric);
+}
+
+Vector6 Controller::Impl::hand_wrench(const Eigen::Ref<const VectorX>& torque) noexcept {
+  const Jacobian& J = states[static_cast<std::size_t>(driven_frame)].J_base;
+  Vector6 rhs;
+  rhs.noalias() = J.lazyProduct(torque);
+  for (int part = 0; part < 2; ++part) {
+    if (!(admittance_weight[part] > 0.0)) rhs.segment<3>(3 * part).setZero();
+  }
+  Vector6 w_base = hand_solver.solve(rhs);
+  const Matrix3 R =
+      input_frame >= 0 ? states[static_cast<std::size_t>(input_frame)].R_base : Matrix3::Identity();
+  Vector6 w;
+  w.head<3>().noalias() = R.transpose() * w_base.head<3>();
+  w.tail<3>().noalias() = R.transpose() * w_base.tail<3>();
+  return w.allFinite() ? w : Vector6::Zero();
+}
+
+// The wrench on the user's hand: the achieved increment of the driven frame less the one the
+// objectives asked for, through the admittance, (dx - g dx_d) / (g k T); the command's own
+// parts only. It points back at the user: a held cycle gives -F, the user's (bounded) push.
+void Controller::Impl::feedback(const Eigen::Ref<const VectorX>& dq, CycleResult& result) noexcept {
+  result.feedback_wrench.setZero();
+  if (!user_valid || driven_frame < 0 || dq.size() != dof) return;
+  const Jacobian& J = states[static_cast<std::size_t>(driven_frame)].J_base;
+  Vector6 dx;
+  dx.noalias() = J.lazyProduct(dq);
+  Vector6 w_base = Vector6::Zero();
+  for (int part = 0; part < 2; ++part) {
+    if (!(admittance_weight[part] > 0.0)) continue;
+    const double g = admittance_gain[part];
+    const double k = part == 0 ? assembly.input.force_gain : assembly.input.torque_gain;
+    if (!(g * k > 0.0)) continue;
+    w_base.segment<3>(3 * part) =
+        (dx.segment<3>(3 * part) - g * user.dx_desired.segment<3>(3 * part)) /
+        (g * k * assembly.period);
+  }
+  const Matrix3 R =
+      input_frame >= 0 ? states[static_cast<std::size_t>(input_frame)].R_base : Matrix3::Identity();
+  result.feedback_wrench.head<3>().noalias() = R.transpose() * w_base.head<3>();
+  result.feedback_wrench.tail<3>().noalias() = R.transpose() * w_base.tail<3>();
+  if (!result.feedback_wrench.allFinite()) result.feedback_wrench.setZero();
 }
 
 CycleResult Controller::Impl::cycle(const Eigen::Ref<const VectorX>& q,
                                     const Vector6& wrench) noexcept {
   CycleResult result;
+  user_valid = false;
   for (FixtureReport& r : reports) {
     r = FixtureReport{};
     r.nominal_error = std::numeric_limits<double>::quiet_NaN();
@@ -768,6 +956,7 @@ CycleResult Controller::Impl::cycle(const Eigen::Ref<const VectorX>& q,
   if (dp.norm() > assembly.input.max_translation) dp *= assembly.input.max_translation / dp.norm();
   if (dw.norm() > assembly.input.max_rotation) dw *= assembly.input.max_rotation / dw.norm();
   user.dx_desired << dp, dw;
+  user_valid = true;
 
   // Step 2: the primitives' geometry of this cycle, and the nominal errors at q (reported
   // whatever the cycle's outcome).
@@ -841,6 +1030,7 @@ CycleResult Controller::Impl::cycle(const Eigen::Ref<const VectorX>& q,
   }
   // Step 5: the step on the true kinematics.
   if (!hold_true_boundaries(q, result)) return result;
+  if (driven_frame >= 0) prepare_hand_map();
   report();
   result.status = CycleStatus::ok;
   for (const FixtureReport& r : reports) result.objective += r.objective + r.slack_cost;
@@ -863,6 +1053,7 @@ CycleResult Controller::step(const Eigen::Ref<const VectorX>& q, const Vector6& 
     s.x.setZero();
     s.solver->reset();
   }
+  s.feedback(dq, result);
   return result;
 }
 
@@ -894,6 +1085,9 @@ const Assembly& Controller::assembly() const noexcept { return impl_->assembly; 
 const VectorX& Controller::initial_configuration() const noexcept { return impl_->q0; }
 const Problem& Controller::problem() const noexcept { return impl_->problem; }
 const VectorX& Controller::solution() const noexcept { return impl_->x; }
+double Controller::fixture_stiffness(int index) const noexcept {
+  return impl_->fixtures[static_cast<std::size_t>(index)].stiffness;
+}
 const std::vector<FixtureReport>& Controller::fixture_reports() const noexcept {
   return impl_->reports;
 }

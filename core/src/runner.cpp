@@ -360,6 +360,7 @@ struct Runner::Impl {
   // Column indices.
   int c_time = 0, c_q = 0, c_wrench = 0, c_frames = 0, c_desired = 0, c_actual = 0;
   int c_objective = 0, c_fixtures = 0, c_status = 0, c_iterations = 0, c_solve = 0;
+  int c_feedback = 0;
   int c_violation = 0;
   std::vector<int> fixture_col;  // first column of each fixture's block
 
@@ -385,6 +386,10 @@ void Runner::Impl::layout() {
   for (const char* n : {"dx_desired_x", "dx_desired_y", "dx_desired_z"}) cols.push_back(n);
   c_actual = static_cast<int>(cols.size());
   for (const char* n : {"dx_actual_x", "dx_actual_y", "dx_actual_z"}) cols.push_back(n);
+  c_feedback = static_cast<int>(cols.size());
+  for (const char* n :
+       {"feedback_fx", "feedback_fy", "feedback_fz", "feedback_tx", "feedback_ty", "feedback_tz"})
+    cols.push_back(n);
   c_objective = static_cast<int>(cols.size());
   cols.push_back("objective");
   c_fixtures = static_cast<int>(cols.size());
@@ -573,6 +578,7 @@ const Trace& Runner::run(const std::function<void(const RunProgress&)>& progress
     if (dp.norm() > a.input.max_translation) dp *= a.input.max_translation / dp.norm();
     for (int j = 0; j < 3; ++j) row[s.c_desired + j] = dp[j];
     const bool ok = result.status == CycleStatus::ok;
+    for (int j = 0; j < 6; ++j) row[s.c_feedback + j] = result.feedback_wrench[j];
     row[s.c_objective] = ok ? result.objective : kNaN;
     for (std::size_t i = 0; i < a.fixtures.size(); ++i) {
       int c = s.fixture_col[i];

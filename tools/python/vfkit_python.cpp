@@ -96,6 +96,9 @@ py::list fixture_reports(const Controller& c) {
     d["slack"] = r.slack;
     d["objective"] = r.objective;
     d["slack_cost"] = r.slack_cost;
+    d["stiffness"] = r.stiffness;
+    d["spring_force"] = r.spring_force;
+    d["feedback_wrench"] = VectorX(r.feedback_wrench);
     out.append(d);
   }
   return out;
@@ -123,6 +126,7 @@ py::dict step(PyController& self, const std::optional<VectorX>& q_in,
   out["slack"] = VectorX(c.solution().tail(problem.shape.n_slack));
   out["objective"] = result.objective;
   out["violation"] = result.violation;
+  out["feedback_wrench"] = VectorX(result.feedback_wrench);
   out["solve_time_us"] = result.solve.solve_time_us;
   py::dict solver;
   solver["status"] = to_string(result.solve.status);

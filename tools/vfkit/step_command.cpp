@@ -49,7 +49,10 @@ int run(const Args& args) {
                         {"constraint", r.constraint},
                         {"slack", r.slack},
                         {"objective", r.objective},
-                        {"slack_cost", r.slack_cost}});
+                        {"slack_cost", r.slack_cost},
+                        {"stiffness", r.stiffness},
+                        {"spring_force", r.spring_force},
+                        {"feedback_wrench", to_json(r.feedback_wrench)}});
   }
   Json out = {
       {"status", to_string(result.status)},
@@ -65,6 +68,7 @@ int run(const Args& args) {
       {"violation", result.violation},
       {"corrections", result.corrections},
       {"step_scale", result.step_scale},
+      {"feedback_wrench", to_json(result.feedback_wrench)},
       {"solve_time_us", result.solve.solve_time_us},
       {"solver",
        {{"status", to_string(result.solve.status)},
@@ -90,10 +94,12 @@ const bool registered = register_command({
     "paper) at the assembly's q0 (or --q), with the user's wrench --input in the input frame\n"
     "(N, N m; default zero). Prints JSON: status, reason, dq, slack, objective,\n"
     "violation, corrections and step_scale (the true-kinematics check: re-solves made and the\n"
-    "fraction of the step commanded), solve_time_us, solver {status, reason, iterations,\n"
-    "kkt_residual}, and per fixture its nominal error at q (also when the cycle fails), error\n"
-    "after dq on the linearised state and on the true kinematics (true_error), constraint\n"
-    "value (<= 0 holds), slack and objective terms.\n"
+    "fraction of the step commanded), feedback_wrench (the wrench on the user's hand,\n"
+    "[F; T] in N and N m, input-frame axes), solve_time_us, solver {status, reason,\n"
+    "iterations, kkt_residual}, and per fixture its nominal error at q (also when the cycle\n"
+    "fails), error after dq on the linearised state and on the true kinematics (true_error),\n"
+    "constraint value (<= 0 holds), slack, objective terms, the band's stiffness, its\n"
+    "spring_force and feedback_wrench.\n"
     "--dump-qp writes the cycle's QP in the dump format of `vfkit qp solve`.\n"
     "Exit status: 0 if the cycle succeeded, 1 if it held still, 2 for bad input.\n\n"
     "example: vfkit step configs/port_and_path.json --input 0,1,0,0,0,0\n",

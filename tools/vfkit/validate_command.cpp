@@ -56,7 +56,26 @@ int run(const Args& args) {
           std::cout << ", preferred " << f.preferred << " enforced as ["
                     << f.enforced_preferred.inner << ", " << f.enforced_preferred.outer << "]";
         }
-        std::cout << ", tolerance " << f.tolerance << "\n";
+        std::cout << ", tolerance " << f.tolerance;
+        const double stiffness = controller.fixture_stiffness(static_cast<int>(i));
+        const bool angle = f.unit == RegionUnit::angle;
+        if (f.soft && stiffness > 0.0) {
+          // The force (or torque) at the band's outer edge: K x (limit - preferred).
+          const double edge = stiffness * (f.limit - f.preferred);
+          std::cout << ", stiffness " << stiffness << (angle ? " N m/rad" : " N/m") << " (" << edge
+                    << (angle ? " N m" : " N") << " at the outer edge)";
+          std::cout << "\n";
+          if (edge < 0.1 || edge > 1000.0) {
+            std::cout << "  warning: " << controller.assembly().fixtures[i].name
+                      << ": at a period of " << controller.assembly().period << " s the band "
+                      << (edge < 0.1 ? "is effectively free (it resists with at most "
+                                     : "is effectively a wall (it resists with ")
+                      << edge << (angle ? " N m" : " N")
+                      << " at its outer edge): give constraint.stiffness (N/m or N m/rad)\n";
+          }
+        } else {
+          std::cout << "\n";
+        }
       }
     } catch (const InputError& e) {
       std::cerr << e.what() << '\n';

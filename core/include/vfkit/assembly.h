@@ -55,7 +55,13 @@ struct ConstraintSpec {
   int hyperplanes = 16;    ///< linear form: N faces of the polygon / polyhedron
   double preferred = 0.0;  ///< radius of the preferred region (no resistance), region units
   double limit = -1.0;  ///< radius of the forbidden boundary; < preferred in the file = preferred
-  double slack_weight = 0.0;  ///< w_s; required (> 0) when limit > preferred
+  /// w_s, the paper's raw parameter: slack cost w_s^2 s^2. Its stiffness depends on the
+  /// period and the user's admittance (stiffness = w_s^2 / (a k T), docs/fixture-format.md).
+  /// A band (limit > preferred) needs it or `stiffness`, not both.
+  double slack_weight = 0.0;
+  /// The band's stiffness K (N/m for a length, N m/rad for an angle): the fixture opposes
+  /// K x penetration to the user, whatever the period; the controller derives w_s from it.
+  double stiffness = 0.0;
   /// Linear form: "inscribed" (the polytope inside the region) or "circumscribed" (around it,
   /// the paper's Figure 3). fixture_layout.h says what each enforces.
   std::string polytope = "inscribed";

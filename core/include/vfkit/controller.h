@@ -42,6 +42,15 @@ struct FixtureReport {
   double slack = 0.0;       ///< largest slack used (region units, both forms)
   double objective = 0.0;   ///< w_i ||rows dx - target||^2 after dq
   double slack_cost = 0.0;  ///< w_s^2 ||s||^2
+  /// The band's stiffness K (N/m, or N m/rad for an angle): `constraint.stiffness`, or what
+  /// the slack weight amounts to at this period and admittance; 0 for a hard fixture or when
+  /// no objective follows the user's input.
+  double stiffness = 0.0;
+  /// K x slack (N, or N m): the spring force the band opposes along its normal.
+  double spring_force = 0.0;
+  /// That force as the wrench [F (N); T (N m)] it applies to the user's hand, input-frame axes
+  /// (the least-squares wrench whose joint torques equal the spring's); zero outside the band.
+  Vector6 feedback_wrench = Vector6::Zero();
 };
 
 /// Report of one cycle.
@@ -57,6 +66,12 @@ struct CycleResult {
   /// The fraction of the solved step that was commanded (1: all of it; < 1: shortened so that
   /// every forbidden boundary holds on the true kinematics).
   double step_scale = 1.0;
+  /// The wrench the controller applies to the user's hand [F (N); T (N m)], input-frame axes:
+  /// the achieved increment less the commanded one, through the admittance, (dx - dx_d) / (k T),
+  /// for the parts an objective follows (the others are 0). It points back at the user: a held
+  /// cycle gives minus the (bounded) push. A teleoperation master renders it as force; in a
+  /// band it follows the band's stiffness. Zero if the cycle stopped before Step 1.
+  Vector6 feedback_wrench = Vector6::Zero();
 };
 
 /// The controller of one fixture assembly. Built once (loads plugins, sizes everything, may
@@ -98,6 +113,8 @@ class Controller {
   int frame_index(const std::string& name) const;
   /// The layout of fixture `index` (assembly order): its rows, levels and enforced region.
   const FixtureLayout& fixture_layout(int index) const noexcept;
+  /// The band stiffness of fixture `index` (N/m or N m/rad; FixtureReport::stiffness).
+  double fixture_stiffness(int index) const noexcept;
   /// The solver, to benchmark or reset it.
   Solver& solver() noexcept;
   /// Forgets the warm start (the next cycle solves cold).
