@@ -5,6 +5,9 @@
 //   soft, two frames, N = 32      71 variables, 64 rows
 //   100-DoF chain                100 variables, 32 rows
 //   warm start over a slowly varying 1000-cycle sequence (1 kHz, phase step 1e-3)
+// `qp_bench --write-qp-sets DIR` writes instead the problem sets of the comparison with other
+// dense QP solvers (docs/benchmarks.md) as QP dumps, each beside its certified answer
+// (NAME.expect.json, as in tests/data/maros_meszaros), and exits.
 // Each benchmark cycles through a recorded sequence of problems (different Jacobians and user
 // motions), so the median is over problems, not one problem solved repeatedly. Run with
 //   build/bin/qp_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
@@ -12,13 +15,19 @@
 // controller calls it (input checks and timing included).
 
 #include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include <benchmark/benchmark.h>
 
 #include "qp_problems.h"
 #include "vfkit/plugin_registry.h"
+#include "vfkit/qp_dump.h"
 
 namespace {
 
@@ -160,6 +169,96 @@ BENCHMARK(BM_SoftTwoFrameN16_Sequence_Warm)->UseManualTime();
 BENCHMARK(BM_Lsi_HardOneFrameN16)->UseManualTime();
 BENCHMARK(BM_Lsi_SoftTwoFrameN16)->UseManualTime();
 
+// A 100-joint chain whose rows are soft: make_chain's hard rows, each relaxed by its own slack
+// s_k in [0, 3e-4] with cost 9 s_k^2 (the slack structure of make_soft_two_frame).
+Problem soft_chain(int dof, int rows, unsigned seed, double phase) {
+  const Problem hard = conformance::make_chain(dof, rows, seed, phase);
+  Problem p;
+  p.resize(ProblemShape{.n_dq = dof, .n_slack = rows, .m_linear = rows, .m_nonlinear = 0});
+  p.H.setZero();
+  p.H.topLeftCorner(dof, dof) = hard.H;
+  p.g.setZero();
+  p.g.head(dof) = hard.g;
+  p.A.setZero();
+  p.A.leftCols(dof) = hard.A;
+  p.lbA = hard.lbA;
+  p.ubA = hard.ubA;
+  p.lb.head(dof) = hard.lb;
+  p.ub.head(dof) = hard.ub;
+  for (int k = 0; k < rows; ++k) {
+    p.A(k, dof + k) = -1.0;
+    p.H(dof + k, dof + k) = 18.0;
+    p.lb[dof + k] = 0.0;
+    p.ub[dof + k] = 3e-4;
+  }
+  return conformance::without_slack_links(p);
+}
+
+// Writes DIR/SET/NAME.json (the dump, slack structure not announced) and NAME.expect.json (x
+// and objective of qp's cold answer, kept only with an independent KKT certificate: relative
+// violation, stationarity and duality gap all below 1e-9).
+int write_qp_sets(const std::filesystem::path& dir) {
+  struct Set {
+    const char* name;
+    int count;
+    std::function<Problem(unsigned, double)> make;
+  };
+  const std::vector<Set> sets = {
+      {"hard7_n4", 20,
+       [](unsigned s, double ph) { return conformance::make_hard_one_frame(4, s, ph); }},
+      {"hard7_n8", 20,
+       [](unsigned s, double ph) { return conformance::make_hard_one_frame(8, s, ph); }},
+      {"hard7_n16", 20,
+       [](unsigned s, double ph) { return conformance::make_hard_one_frame(16, s, ph); }},
+      {"hard7_n32", 20,
+       [](unsigned s, double ph) { return conformance::make_hard_one_frame(32, s, ph); }},
+      {"soft2_n16", 20,
+       [](unsigned s, double ph) {
+         return conformance::without_slack_links(conformance::make_soft_two_frame(16, s, ph));
+       }},
+      {"soft2_n32", 20,
+       [](unsigned s, double ph) {
+         return conformance::without_slack_links(conformance::make_soft_two_frame(32, s, ph));
+       }},
+      {"chain100_soft", 10, [](unsigned s, double ph) { return soft_chain(100, 32, s, ph); }},
+  };
+  for (const Set& set : sets) {
+    const std::filesystem::path folder = dir / set.name;
+    std::filesystem::create_directories(folder);
+    for (int i = 0; i < set.count; ++i) {
+      const Problem p = set.make(100u + static_cast<unsigned>(i), 0.1 * i);
+      PluginPtr<Solver> solver = registry().create_solver("qp", kCold, {});
+      solver->configure(p.shape);
+      VectorX x = VectorX::Zero(p.shape.n());
+      const SolveInfo info = solver->solve(p, x);
+      const conformance::KktReport kkt = conformance::kkt_certificate(p, x);
+      if (info.status != SolverStatus::optimal || kkt.primal > 1e-9 || kkt.stationarity > 1e-9 ||
+          kkt.gap > 1e-9) {
+        std::fprintf(stderr, "%s %d: no certified answer (status %s, gap %g)\n", set.name, i,
+                     to_string(info.status), kkt.gap);
+        return 1;
+      }
+      char stem[32];
+      std::snprintf(stem, sizeof stem, "%02d", i);
+      std::ofstream(folder / (std::string(stem) + ".json")) << problem_to_json(p).dump() << '\n';
+      Json expect = {{"status", "optimal"},
+                     {"x", std::vector<double>(x.data(), x.data() + x.size())},
+                     {"objective", info.objective},
+                     {"reference_source", "qp cold, KKT certificate (NNLS multipliers)"}};
+      std::ofstream(folder / (std::string(stem) + ".expect.json")) << expect.dump() << '\n';
+    }
+    std::printf("%s: %d problems in %s\n", set.name, set.count, folder.string().c_str());
+  }
+  return 0;
+}
+
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  if (argc == 3 && std::strcmp(argv[1], "--write-qp-sets") == 0) return write_qp_sets(argv[2]);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
