@@ -1,12 +1,13 @@
 #include "dual_active_set.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <limits>
 
 #include <Eigen/Cholesky>
-#include <Eigen/Jacobi>
 
 namespace vfkit::qp {
 namespace {
@@ -33,33 +34,44 @@ bool is_lower_finite(double v) noexcept { return v > -kInfinity; }
 bool is_upper_finite(double v) noexcept { return v < kInfinity; }
 
 // X = L^-1 for lower-triangular L (the strict upper part of X is set to zero), in n^3/3 flops:
-// a triangular solve against the identity would take n^3. Recursive on halves,
-// inv([L11 0; L21 L22]) = [X11 0; -X22 L21 X11  X22], so the bulk is in Eigen's
-// triangular-times-general products; T is scratch of at least n x n.
-void invert_lower(const Eigen::Ref<const MatrixX>& L, Eigen::Ref<MatrixX> X,
-                  Eigen::Ref<MatrixX> T) noexcept {
+// a triangular solve against the identity would take n^3. `inv` holds 1 / L(i, i). Recursive on
+// halves, inv([L11 0; L21 L22]) = [X11 0; -X22 L21 X11  X22], so the bulk is in Eigen's
+// triangular-times-general products; T is scratch of at least n x n. Small blocks are solved
+// column by column, each a forward substitution written as updates along L's contiguous
+// columns (vectorised) that multiply by the reciprocal pivots instead of dividing.
+void invert_lower(const Eigen::Ref<const MatrixX>& L, Eigen::Ref<MatrixX> X, Eigen::Ref<MatrixX> T,
+                  const double* inv) noexcept {
   const Eigen::Index n = L.rows();
   if (n <= 24) {
     for (Eigen::Index c = 0; c < n; ++c) {
-      for (Eigen::Index i = 0; i < c; ++i) X(i, c) = 0.0;
-      X(c, c) = 1.0 / L(c, c);
-      for (Eigen::Index i = c + 1; i < n; ++i) {
-        double s = 0.0;
-        for (Eigen::Index k = c; k < i; ++k) s += L(i, k) * X(k, c);
-        X(i, c) = -s / L(i, i);
+      double* x = &X(0, c);
+      for (Eigen::Index i = 0; i < n; ++i) x[i] = 0.0;
+      x[c] = 1.0;
+      for (Eigen::Index k = c; k < n; ++k) {
+        const double xk = x[k] *= inv[k];
+        const double* l = L.data() + k * L.outerStride();
+        for (Eigen::Index i = k + 1; i < n; ++i) x[i] -= l[i] * xk;
       }
     }
     return;
   }
   const Eigen::Index h = n / 2, r = n - h;
-  invert_lower(L.topLeftCorner(h, h), X.topLeftCorner(h, h), T);
-  invert_lower(L.bottomRightCorner(r, r), X.bottomRightCorner(r, r), T);
+  invert_lower(L.topLeftCorner(h, h), X.topLeftCorner(h, h), T, inv);
+  invert_lower(L.bottomRightCorner(r, r), X.bottomRightCorner(r, r), T, inv + h);
   auto Tb = T.topLeftCorner(r, h);
   Tb.noalias() = L.bottomLeftCorner(r, h) * X.topLeftCorner(h, h).triangularView<Eigen::Lower>();
   auto X21 = X.bottomLeftCorner(r, h);
   X21.noalias() = X.bottomRightCorner(r, r).triangularView<Eigen::Lower>() * Tb;
   X21 = -X21;
   X.topRightCorner(h, r).setZero();
+}
+
+// Every entry of v[0, size) is +0 or -0: the bit patterns without their sign bit OR to zero. An
+// integer reduction, so the compiler vectorises it, and exact (the entries are finite).
+bool all_zero(const double* v, Eigen::Index size) noexcept {
+  std::uint64_t bits = 0;
+  for (Eigen::Index i = 0; i < size; ++i) bits |= std::bit_cast<std::uint64_t>(v[i]);
+  return (bits << 1) == 0;
 }
 
 // Below this size the Cholesky factorisation is written out: Eigen's LLT calls an
@@ -111,8 +123,6 @@ void DualActiveSet::configure(int n, int m) {
   row_kind_.assign(m, 0);
   bound_kind_.assign(n, 0);
   row_value_ = VectorX::Zero(m);
-  viol_lo_ = VectorX::Zero(m);
-  viol_hi_ = VectorX::Zero(m);
   lbs_ = VectorX::Zero(m);
   ubs_ = VectorX::Zero(m);
   tls_ = VectorX::Zero(m);
@@ -157,11 +167,9 @@ bool DualActiveSet::analyse(const Problem& p) noexcept {
   nd_ = 0;
   n_sep_ = 0;
   std::fill(row_sep_first_.begin(), row_sep_first_.end(), -1);
-  // A sum of absolute values is zero exactly when every term is: vectorised, and exact.
-  auto all_zero_except = [](const auto& col, int skip) {
-    const Eigen::Index size = col.size();
-    return (skip <= 0 || col.head(skip).cwiseAbs().sum() == 0.0) &&
-           (skip + 1 >= size || col.tail(size - skip - 1).cwiseAbs().sum() == 0.0);
+  // Column `col` of a column-major matrix with `size` rows is zero except at row `skip`.
+  auto all_zero_except = [](const double* col, int size, int skip) {
+    return all_zero(col, skip) && all_zero(col + skip + 1, size - skip - 1);
   };
   // With slack links the Problem contract states the structure (coefficient -1 in its one row,
   // diagonal H): dq are dense, linked slacks separable. Without links (a QP dump), or with
@@ -177,16 +185,22 @@ bool DualActiveSet::analyse(const Problem& p) noexcept {
       separable = j >= n_dq && H(j, j) > 0.0;
       if (separable) row = p.slacks[static_cast<std::size_t>(j - n_dq)].row;
     } else {
-      separable = opt_.exploit_structure && H(j, j) > 0.0 && all_zero_except(H.col(j), j);
+      // A dense column usually has an off-diagonal entry near its top: test the first one
+      // before the whole column.
+      const double* hc = H.data() + static_cast<Eigen::Index>(j) * n_;
+      separable = opt_.exploit_structure && H(j, j) > 0.0 && (j == 0 || hc[0] == 0.0) &&
+                  all_zero_except(hc, n_, j);
       if (separable) {
-        const double* ac = A.col(j).data();
-        for (int k = 0; k < m_; ++k) {
+        const double* ac = A.data() + static_cast<Eigen::Index>(j) * m_;
+        int k = 0;  // the first non-zero, skipping zeros four at a time
+        while (k + 4 <= m_ && all_zero(ac + k, 4)) k += 4;
+        for (; k < m_; ++k) {
           if (ac[k] != 0.0) {
             row = k;
             break;
           }
         }
-        separable = row < 0 || all_zero_except(A.col(j), row);
+        separable = row < 0 || all_zero(ac + row + 1, m_ - row - 1);
       }
     }
     if (separable) {
@@ -314,14 +328,28 @@ void DualActiveSet::cold_start(const Problem& p) noexcept {
       // J = L^-T.
       if (!inverse_ready_) {
         invert_lower(L_.topLeftCorner(nd_, nd_), scratch_.topLeftCorner(nd_, nd_),
-                     R_.topLeftCorner(nd_, nd_));
+                     R_.topLeftCorner(nd_, nd_), inv_diag_.data());
         inverse_ready_ = true;
       }
       Jd = scratch_.topLeftCorner(nd_, nd_).transpose();
-      // Unconstrained minimiser: x = -H^-1 g = -J J' g.
-      d_.head(nd_).noalias() = Jd.triangularView<Eigen::Upper>().transpose() * gd_.head(nd_);
-      xd_.head(nd_).noalias() = Jd.triangularView<Eigen::Upper>() * d_.head(nd_);
-      xd_.head(nd_) = -xd_.head(nd_);
+      // Unconstrained minimiser: x = -H^-1 g = -J J' g, J upper triangular. Inlined over J's
+      // contiguous columns: Eigen's out-of-line triangular products cost more than the
+      // arithmetic at these sizes.
+      double* d = d_.data();
+      double* xd = xd_.data();
+      const double* g = gd_.data();
+      for (int c = 0; c < nd_; ++c) {
+        const double* jc = &J_(0, c);
+        double v = 0.0;
+        for (int r = 0; r <= c; ++r) v += jc[r] * g[r];
+        d[c] = v;
+      }
+      for (int r = 0; r < nd_; ++r) xd[r] = 0.0;
+      for (int c = 0; c < nd_; ++c) {
+        const double* jc = &J_(0, c);
+        const double dc = d[c];
+        for (int r = 0; r <= c; ++r) xd[r] -= jc[r] * dc;
+      }
     }
   }
   for (int w = 0; w < nd_; ++w) wvar_[w] = dense_idx_[w];
@@ -499,9 +527,13 @@ void DualActiveSet::step_primal(double t) noexcept {
 
 // (J_i, J_i+1) <- (c J_i + s J_i+1, c J_i+1 - s J_i) over the working rows, vectorised.
 void DualActiveSet::rotate_columns(int i, double c, double s) noexcept {
-  auto x = J_.col(i).head(neff_);
-  auto y = J_.col(i + 1).head(neff_);
-  Eigen::internal::apply_rotation_in_the_plane(x, y, Eigen::JacobiRotation<double>(c, s));
+  double* __restrict x = &J_(0, i);
+  double* __restrict y = &J_(0, i + 1);
+  for (int r = 0; r < neff_; ++r) {
+    const double xr = x[r], yr = y[r];
+    x[r] = c * xr + s * yr;
+    y[r] = c * yr - s * xr;
+  }
 }
 
 // Appends constraint `id` (whose d = J'n is in d_) to the active set: rotations zero d below
@@ -614,27 +646,40 @@ int DualActiveSet::most_violated(bool first_pass) noexcept {
   int best_id = -1;
   double best = 0.0;
   if (m_ > 0) {
-    auto rv = row_value_.head(m_);
-    auto vlo = viol_lo_.head(m_);
-    auto vhi = viol_hi_.head(m_);
-    vlo = (lbs_.head(m_) - rv) - tls_.head(m_);
-    vhi = (rv - ubs_.head(m_)) - tus_.head(m_);
-    Eigen::Index klo = 0, khi = 0;
-    const double mlo = vlo.maxCoeff(&klo) - txn;
-    const double mhi = vhi.maxCoeff(&khi) - txn;
-    const int id = mlo >= mhi ? 2 * static_cast<int>(klo) : 2 * static_cast<int>(khi) + 1;
+    const double* rv = row_value_.data();
+    const double *lbs = lbs_.data(), *ubs = ubs_.data(), *tls = tls_.data(), *tus = tus_.data();
+    // One pass, the two sides' maxima kept in registers (the first maximum wins ties).
+    double mlo = -kInf, mhi = -kInf;
+    int klo = 0, khi = 0;
+    for (int k = 0; k < m_; ++k) {
+      const double slo = (lbs[k] - rv[k]) - tls[k];
+      const double shi = (rv[k] - ubs[k]) - tus[k];
+      if (slo > mlo) {
+        mlo = slo;
+        klo = k;
+      }
+      if (shi > mhi) {
+        mhi = shi;
+        khi = k;
+      }
+    }
+    mlo -= txn;
+    mhi -= txn;
+    const int id = mlo >= mhi ? 2 * klo : 2 * khi + 1;
     const double score = std::max(mlo, mhi);
     if (score > 0.0 && !is_active_[id]) {
       best = score;
       best_id = id;
     } else if (score > 0.0) {
       for (int k = 0; k < m_; ++k) {
-        if (vlo[k] - txn > best && !is_active_[2 * k]) {
-          best = vlo[k] - txn;
+        const double slo = (lbs[k] - rv[k]) - tls[k] - txn;
+        const double shi = (rv[k] - ubs[k]) - tus[k] - txn;
+        if (slo > best && !is_active_[2 * k]) {
+          best = slo;
           best_id = 2 * k;
         }
-        if (vhi[k] - txn > best && !is_active_[2 * k + 1]) {
-          best = vhi[k] - txn;
+        if (shi > best && !is_active_[2 * k + 1]) {
+          best = shi;
           best_id = 2 * k + 1;
         }
       }

@@ -141,7 +141,6 @@ class DualActiveSet {
   std::vector<char> row_kind_;    // m: Kind of each row
   std::vector<char> bound_kind_;  // n: Kind of each variable's bounds
   VectorX row_value_;             // m
-  VectorX viol_lo_, viol_hi_;     // m: scores of the row sides in the current scan
   VectorX lbs_, ubs_;             // m: bounds as scanned (infinite for equality and empty rows)
   VectorX tls_, tus_;             // m: tolerance * |bound|
 
