@@ -115,6 +115,7 @@ void DualActiveSet::configure(int n, int m) {
   pending_.assign(n, 0);
   sep_coef_ = VectorX::Zero(n);
   sep_h_ = VectorX::Zero(n);
+  sep_sqrt_ = VectorX::Zero(n);
   Ad_.setZero(m, n);
   ak_ = VectorX::Zero(n);
   row_scale_ = VectorX::Zero(m);
@@ -207,6 +208,7 @@ bool DualActiveSet::analyse(const Problem& p) noexcept {
       dense_pos_[j] = -1;
       sep_row_[j] = row;
       sep_h_[j] = H(j, j);
+      sep_sqrt_[j] = std::sqrt(H(j, j));
       sep_list_[n_sep_++] = j;
       if (row >= 0) {
         sep_next_[j] = row_sep_first_[row];
@@ -394,7 +396,7 @@ void DualActiveSet::activate(int j) noexcept {
   }
   J_.row(w).head(neff_).setZero();
   J_.col(w).head(neff_).setZero();
-  J_(w, w) = 1.0 / std::sqrt(sep_h_[j]);
+  J_(w, w) = 1.0 / sep_sqrt_[j];
 }
 
 void DualActiveSet::compute_directions(int id) noexcept {
@@ -408,7 +410,7 @@ void DualActiveSet::compute_directions(int id) noexcept {
       ak_.head(neff_).setZero();
       for (int i = 0; i < nd_; ++i) ak_[i] = Ad_(k, i);
       for (int j = row_sep_first_[k]; j >= 0; j = sep_next_[j])
-        ak_[wmap_[j]] = sep_coef_[j] / std::sqrt(sep_h_[j]);
+        ak_[wmap_[j]] = sep_coef_[j] / sep_sqrt_[j];
     } else {
       const int j = (id - m2) >> 1;
       if (dense_pos_[j] >= 0) {
@@ -417,7 +419,7 @@ void DualActiveSet::compute_directions(int id) noexcept {
       } else {
         activate(j);
         ak_.head(neff_).setZero();
-        ak_[wmap_[j]] = 1.0 / std::sqrt(sep_h_[j]);
+        ak_[wmap_[j]] = 1.0 / sep_sqrt_[j];
       }
     }
     if (nd_ > 0)
@@ -502,7 +504,7 @@ void DualActiveSet::range_space_directions() noexcept {
     L_.topLeftCorner(nd_, nd_).triangularView<Eigen::Lower>().transpose().solveInPlace(
         z_.head(nd_));
   }
-  for (int w = nd_; w < neff_; ++w) z_[w] /= std::sqrt(sep_h_[wvar_[w]]);
+  for (int w = nd_; w < neff_; ++w) z_[w] /= sep_sqrt_[wvar_[w]];
 }
 
 double DualActiveSet::normal_dot_z(int id) const noexcept {
@@ -776,10 +778,15 @@ bool DualActiveSet::working_normal(int id, Eigen::Ref<VectorX> v) noexcept {
   if (id < m2) {
     const int k = id >> 1;
     for (int i = 0; i < nd_; ++i) v[i] = Ad_(k, i);
-    for (int j = row_sep_first_[k]; j >= 0; j = sep_next_[j]) v[wmap_[j]] = sep_coef_[j];
+    for (int j = row_sep_first_[k]; j >= 0; j = sep_next_[j])
+      v[wmap_[j]] = sep_coef_[j] / sep_sqrt_[j];
   } else {
     const int j = (id - m2) >> 1;
-    v[dense_pos_[j] >= 0 ? dense_pos_[j] : wmap_[j]] = 1.0;
+    if (dense_pos_[j] >= 0) {
+      v[dense_pos_[j]] = 1.0;
+    } else {
+      v[wmap_[j]] = 1.0 / sep_sqrt_[j];
+    }
   }
   // Forward substitution with L (column-oriented: L is column-major), inlined at these sizes.
   for (int c = 0; c < nd_; ++c) {
@@ -787,7 +794,8 @@ bool DualActiveSet::working_normal(int id, Eigen::Ref<VectorX> v) noexcept {
     if (vc != 0.0)
       for (int r = c + 1; r < nd_; ++r) v[r] -= L_(r, c) * vc;
   }
-  for (int w = nd_; w < neff_; ++w) v[w] /= std::sqrt(sep_h_[wvar_[w]]);
+  // The separable coordinates were scaled by 1 / sqrt(h_j) above: only the constraint's own
+  // are non-zero.
   if (id & 1) v.head(neff_) = -v.head(neff_);
   return v.head(neff_).squaredNorm() > 0.0;
 }
@@ -905,7 +913,7 @@ bool DualActiveSet::hot_start_solve(const Problem& p) noexcept {
     if (yc != 0.0)
       for (int r = c + 1; r < nd_; ++r) y[r] -= L_(r, c) * yc;
   }
-  for (int w = nd_; w < neff_; ++w) y[w] /= std::sqrt(sep_h_[wvar_[w]]);
+  for (int w = nd_; w < neff_; ++w) y[w] /= sep_sqrt_[wvar_[w]];
   auto u = u_.head(q_);
   for (int i = 0; i < q_; ++i) u[i] = rhs(act_id_[i]) + J_.col(i).head(neff_).dot(y);
   for (int c = 0; c < q_; ++c) {  // G = C C': forward, then backward substitution
@@ -939,7 +947,7 @@ bool DualActiveSet::hot_start_solve(const Problem& p) noexcept {
     const int j = sep_list_[s];
     x_[j] = -p.g[j] / sep_h_[j];
   }
-  for (int i = nd_; i < neff_; ++i) x_[wvar_[i]] = w[i] / std::sqrt(sep_h_[wvar_[i]]);
+  for (int i = nd_; i < neff_; ++i) x_[wvar_[i]] = w[i] / sep_sqrt_[wvar_[i]];
 
   // Iterative refinement on the working set: u came from the normal equations G u = b + V'y,
   // whose rounding grows with cond(G) = cond(V)^2 (1e6 and more with the proximal H + eps I
@@ -978,7 +986,7 @@ bool DualActiveSet::hot_start_solve(const Problem& p) noexcept {
       w[r] = v * inv_diag_[r];
     }
     if (nd_ > 0) xd_.head(nd_) += w.head(nd_);
-    for (int i = nd_; i < neff_; ++i) x_[wvar_[i]] += w[i] / std::sqrt(sep_h_[wvar_[i]]);
+    for (int i = nd_; i < neff_; ++i) x_[wvar_[i]] += w[i] / sep_sqrt_[wvar_[i]];
   }
 
   // Primal feasibility: the cold path's own test, so the two paths accept the same points.

@@ -127,6 +127,7 @@ class DualActiveSet {
   std::vector<int> sep_next_;       // n: next separable variable in the same row
   VectorX sep_coef_;                // n: normalised coefficient of a separable variable
   VectorX sep_h_;                   // n: H(j,j) of a separable variable
+  VectorX sep_sqrt_;                // n: sqrt(H(j,j)), the scale of its working coordinate
   std::vector<int> sep_list_;       // the separable variables
   int n_sep_ = 0;
   std::vector<int> pending_;  // separable variables outside their bounds at the start
