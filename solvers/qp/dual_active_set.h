@@ -127,6 +127,7 @@ class DualActiveSet {
   std::vector<int> sep_next_;       // n: next separable variable in the same row
   VectorX sep_coef_;                // n: normalised coefficient of a separable variable
   VectorX sep_h_;                   // n: H(j,j) of a separable variable
+  VectorX sep_sqrt_;                // n: sqrt(H(j,j)), the scale of its working coordinate
   std::vector<int> sep_list_;       // the separable variables
   int n_sep_ = 0;
   std::vector<int> pending_;  // separable variables outside their bounds at the start
@@ -141,7 +142,6 @@ class DualActiveSet {
   std::vector<char> row_kind_;    // m: Kind of each row
   std::vector<char> bound_kind_;  // n: Kind of each variable's bounds
   VectorX row_value_;             // m
-  VectorX viol_lo_, viol_hi_;     // m: scores of the row sides in the current scan
   VectorX lbs_, ubs_;             // m: bounds as scanned (infinite for equality and empty rows)
   VectorX tls_, tus_;             // m: tolerance * |bound|
 
