@@ -63,6 +63,10 @@ vfkit_core_test(primitives_integration_test
   DEPENDS planar_nlink qp ipopt stay_on_point maintain_direction move_along_line rotate_around_line
           stay_above_plane follow_curve port follow_input)
 
+# vfkit serve: the protocol, the failure policy, the link over loopback (label `serve`).
+vfkit_core_test(protocol_test LINK vfkit_test_support)
+set_tests_properties(protocol_test PROPERTIES LABELS "serve")
+
 # Soak: over 10^6 cycles of the port-and-path scenario (label `long`).
 vfkit_core_test(soak_test LINK vfkit_test_support DEPENDS steady_hand follow_curve port follow_input qp)
 target_include_directories(soak_test PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
