@@ -68,6 +68,7 @@ endif()
 include(core/cmake/vfkit_add_plugin.cmake)
 
 add_subdirectory(core)
+add_subdirectory(client)
 
 # Every folder under plugins/, solvers/ and robots/ with a CMakeLists.txt is one plugin.
 foreach(kind_dir plugins solvers robots)
