@@ -66,7 +66,9 @@ vfkit_core_test(primitives_integration_test
 # vfkit serve: the protocol, the failure policy, the link over loopback (label `serve`).
 vfkit_core_test(protocol_test LINK vfkit_test_support)
 vfkit_core_test(serve_session_test LINK vfkit_test_support DEPENDS planar_nlink stay_on_point follow_input qp)
-set_tests_properties(protocol_test serve_session_test PROPERTIES LABELS "serve")
+vfkit_core_test(serve_test LINK vfkit::client vfkit_test_support
+  DEPENDS vfkit steady_hand follow_curve port follow_input qp)
+set_tests_properties(protocol_test serve_session_test serve_test PROPERTIES LABELS "serve")
 
 # Soak: over 10^6 cycles of the port-and-path scenario (label `long`).
 vfkit_core_test(soak_test LINK vfkit_test_support DEPENDS steady_hand follow_curve port follow_input qp)
