@@ -16,3 +16,6 @@ install(TARGETS vfkit_client EXPORT vfkitTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/vfkit DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The Python client (standard library only) and its example, for robots driven from Python.
+install(FILES python/vfkit_client.py python/example.py
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/vfkit/python)

@@ -69,6 +69,10 @@ vfkit_core_test(serve_session_test LINK vfkit_test_support DEPENDS planar_nlink 
 vfkit_core_test(serve_test LINK vfkit::client vfkit_test_support
   DEPENDS vfkit steady_hand follow_curve port follow_input qp)
 set_tests_properties(protocol_test serve_session_test serve_test PROPERTIES LABELS "serve")
+add_test(NAME serve_python_test
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/serve_python_test.py
+                 $<TARGET_FILE:vfkit> ${PROJECT_SOURCE_DIR})
+set_tests_properties(serve_python_test PROPERTIES LABELS "serve" TIMEOUT 120)
 
 # Soak: over 10^6 cycles of the port-and-path scenario (label `long`).
 vfkit_core_test(soak_test LINK vfkit_test_support DEPENDS steady_hand follow_curve port follow_input qp)
