@@ -16,7 +16,7 @@
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 seconds=${1:-60}
-targets=(${VFKIT_FUZZ_TARGETS:-assembly qp_dump qp_solver nonlinear})
+targets=(${VFKIT_FUZZ_TARGETS:-assembly qp_dump qp_solver nonlinear protocol})
 "$root/tools/install_deps.sh"
 cd "$root"
 build=build-fuzz

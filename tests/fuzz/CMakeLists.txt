@@ -4,12 +4,14 @@
 #   fuzz_qp_solver  bytes -> small strictly convex QP -> qp (3 settings) and lsi vs an oracle
 #   fuzz_nonlinear  bytes -> small convex nonlinear problem -> sqp (several settings), judged
 #                   by duality-gap and Farkas certificates
+#   fuzz_protocol   bytes -> the serve link's decoder (round trip) -> a ServeSession of a
+#                   planar arm: a hold never commands motion, dq is always finite
 # With VFKIT_FUZZ (clang) they are libFuzzer programs (tools/fuzz.sh runs them). In the normal
 # build the same entry points are linked with replay_main.cpp and ctest replays the seed corpus
 # (corpus/<target>/) and every saved crash input (regressions/<target>/) through them (label
 # `fuzz`), so an input that once crashed a target stays a test.
 
-set(vfkit_fuzz_targets assembly qp_dump qp_solver nonlinear)
+set(vfkit_fuzz_targets assembly qp_dump qp_solver nonlinear protocol)
 
 # Every plugin of the tree (folder name = plugin id), for the loader target.
 set(vfkit_fuzz_all_plugins "")
@@ -27,6 +29,7 @@ set(vfkit_fuzz_plugins_qp_dump qp)
 set(vfkit_fuzz_plugins_qp_solver qp lsi)
 set(vfkit_fuzz_sources_qp_solver qp_oracle.cpp)
 set(vfkit_fuzz_plugins_nonlinear sqp)
+set(vfkit_fuzz_plugins_protocol planar_nlink stay_above_plane follow_input qp)
 set(vfkit_fuzz_sources_nonlinear nlp_oracle.cpp)
 if(VFKIT_FUZZ)
   # The oracles are not under test: no coverage (their loops would drown the solvers' features
