@@ -25,12 +25,14 @@ unset VFKIT_PLUGIN_PATH vfkit_DIR CMAKE_PREFIX_PATH
 
 step "install into $prefix"
 cmake --install "$build" --prefix "$prefix" > "$work/install.log"
-for f in bin/vfkit include/vfkit/plugin.h lib/cmake/vfkit/vfkitConfig.cmake \
+for f in bin/vfkit include/vfkit/plugin.h include/vfkit/client.h include/vfkit/protocol.h \
+         lib/cmake/vfkit/vfkitConfig.cmake \
          lib/cmake/vfkit/vfkitConfigVersion.cmake lib/cmake/vfkit/vfkitTargets.cmake \
          lib/cmake/vfkit/vfkit_add_plugin.cmake lib/vfkit/plugins/vfkit_solver_qp.so; do
   [[ -e "$prefix/$f" ]] || fail "installed tree lacks $f"
 done
 ls "$prefix"/lib/libvfkit_core.so* > /dev/null || fail "installed tree lacks libvfkit_core.so"
+ls "$prefix"/lib/libvfkit_client.so* > /dev/null || fail "installed tree lacks libvfkit_client.so"
 if grep -rq "$src/core/src" "$prefix/include" "$prefix/lib/cmake"; then
   fail "installed headers or package refer to core/src"
 fi
@@ -93,6 +95,24 @@ PY
 "$vfkit" bench "$src/tests/sdk/cylinder_fixture.json" --solvers qp --hyperplanes 8 --cycles 20 \
   > "$work/bench.log" 2>&1 || { cat "$work/bench.log"; fail "vfkit bench with stay_inside_cylinder"; }
 unset VFKIT_PLUGIN_PATH
+
+step "out-of-tree robot driver docs/examples/serve_client (vfkit::client) against vfkit serve"
+cmake -S "$src/docs/examples/serve_client" -B "$work/build_serve_client" -DCMAKE_PREFIX_PATH="$prefix" \
+      -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS="-Wall -Wextra -Wpedantic -Werror" \
+      > "$work/serve_client.log" 2>&1 &&
+  cmake --build "$work/build_serve_client" -j "$jobs" >> "$work/serve_client.log" 2>&1 ||
+  { cat "$work/serve_client.log"; fail "serve_client: build"; }
+"$vfkit" serve "$src/configs/port_and_path.json" --bind 127.0.0.1:0 --late-factor 1e6 \
+  --timeout-periods 5000 --duration 60 > "$work/serve.out" 2> "$work/serve.err" &
+serve_pid=$!
+for _ in $(seq 100); do grep -q "listening on" "$work/serve.out" && break; sleep 0.1; done
+port=$(sed -n 's/.*listening on 127.0.0.1:\([0-9]*\).*/\1/p' "$work/serve.out")
+[[ -n "$port" ]] || { kill "$serve_pid"; cat "$work/serve.err"; fail "vfkit serve did not start"; }
+q0=$(python3 -c "import json,sys; print(','.join(map(str, json.load(open(sys.argv[1]))['robot']['q0'])))" \
+     "$src/configs/port_and_path.json")
+"$work/build_serve_client/kinematic_robot" "127.0.0.1:$port" 200 "$q0" > "$work/robot.log" 2>&1 ||
+  { kill "$serve_pid"; cat "$work/robot.log"; fail "serve_client: the robot's cycles"; }
+kill "$serve_pid"; wait "$serve_pid" || true
 
 for kind in primitive solver robot; do
   name="my_new_$kind"
