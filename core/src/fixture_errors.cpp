@@ -17,6 +17,8 @@ struct FixtureErrors::Impl {
     PluginPtr<Primitive> primitive;  // null: unconstrained fixture
     int frame = 0;
     FixtureLayout layout;
+    FixturePose pose;
+    FrameState seen;  // the frame's state in the fixture's frame, when the fixture moved
   };
   PluginPtr<Robot> robot;
   std::vector<std::unique_ptr<TaskFrame>> frames;
@@ -41,6 +43,7 @@ FixtureErrors::FixtureErrors(const Assembly& a, const PluginRegistry& registry)
     for (std::size_t k = 0; k < a.frames.size(); ++k) {
       if (a.frames[k].name == spec.frame) e.frame = static_cast<int>(k);
     }
+    e.seen.J_base.setZero(6, s.robot->dof());
     if (constraint_form(spec.constraint.form) != ConstraintForm::none) {
       e.primitive = registry.create_primitive(spec.primitive, spec.params, context);
       e.layout =
@@ -82,7 +85,10 @@ bool FixtureErrors::evaluate(const Eigen::Ref<const VectorX>& q,
   for (std::size_t i = 0; i < s.entries.size() && i < errors.size(); ++i) {
     Impl::Entry& e = s.entries[i];
     if (!e.primitive) continue;
-    if (!e.primitive->update(s.states[static_cast<std::size_t>(e.frame)], s.idle)) continue;
+    const FrameState& state = s.states[static_cast<std::size_t>(e.frame)];
+    if (e.pose.moved()) e.pose.to_fixture(state, e.seen);
+    // The idle user command is zero in every frame.
+    if (!e.primitive->update(e.pose.moved() ? e.seen : state, s.idle)) continue;
     ErrorValue value;
     e.primitive->error(Vector6::Zero(), value);
     const ErrorShape shape = e.primitive->shape();
@@ -90,6 +96,10 @@ bool FixtureErrors::evaluate(const Eigen::Ref<const VectorX>& q,
         shape == ErrorShape::halfspace ? value.e[0] : value.e.head(error_dimension(shape)).norm();
   }
   return true;
+}
+
+void FixtureErrors::set_pose(int index, const FixturePose& pose) noexcept {
+  impl_->entries[static_cast<std::size_t>(index)].pose = pose;
 }
 
 const FrameState& FixtureErrors::frame_state(int index) const noexcept {

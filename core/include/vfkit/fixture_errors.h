@@ -17,6 +17,7 @@
 
 #include "vfkit/assembly.h"
 #include "vfkit/fixture_layout.h"
+#include "vfkit/fixture_pose.h"
 #include "vfkit/plugin_registry.h"
 #include "vfkit/primitive.h"
 #include "vfkit/task_frame.h"
@@ -52,6 +53,9 @@ class FixtureErrors {
   bool evaluate(const Eigen::Ref<const VectorX>& q, std::span<double> errors) noexcept;
   /// The state of task frame `index` (assembly order) at the q of the last evaluate().
   const FrameState& frame_state(int index) const noexcept;
+  /// Measures fixture `index` in its moved geometry (fixture_pose.h) from now on. Real-time
+  /// safe. The caller (Controller::set_fixture_pose) has checked the index.
+  void set_pose(int index, const FixturePose& pose) noexcept;
 
  private:
   struct Impl;
