@@ -63,6 +63,9 @@ vfkit_core_test(primitives_integration_test
   DEPENDS planar_nlink qp ipopt stay_on_point maintain_direction move_along_line rotate_around_line
           stay_above_plane follow_curve port follow_input)
 
+vfkit_core_test(fixture_pose_test LINK vfkit_test_support
+  DEPENDS planar_nlink stay_on_point stay_above_plane follow_input qp sqp steady_hand follow_curve port)
+
 # vfkit serve: the protocol, the failure policy, the link over loopback (label `serve`).
 vfkit_core_test(protocol_test LINK vfkit_test_support)
 vfkit_core_test(serve_session_test LINK vfkit_test_support DEPENDS planar_nlink stay_on_point follow_input qp)

@@ -64,6 +64,11 @@ struct Fixture {
   double shrink = 0.0;
   // The error at dq = 0 this cycle (region units), written by assemble().
   Vector3 e0 = Vector3::Zero();
+  // Where the fixture's geometry is (fixture_pose.h), and, when it moved, its frame's state
+  // and the user's command seen from it: what the primitive and every Jacobian product use.
+  FixturePose pose;
+  FrameState seen;
+  UserCommand seen_user;
 
   // The constraint's right-hand side this cycle (region units: a face offset for the linear
   // form, a radius or a half-space level otherwise) and the bound of each slack. A shrink eats
@@ -184,6 +189,9 @@ struct Controller::Impl final : NonlinearConstraints {
   double true_excess(const Eigen::Ref<const VectorX>& q, int& culprit) noexcept;
   bool hold_true_boundaries(const Eigen::Ref<const VectorX>& q, CycleResult& result) noexcept;
   void report() noexcept;
+  const FrameState& state_of(const Fixture& f) const noexcept {
+    return f.pose.moved() ? f.seen : states[static_cast<std::size_t>(f.frame)];
+  }
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -284,6 +292,7 @@ void Controller::Impl::build(const PluginRegistry& registry) {
                                                 " objective rows (expected 0..64)");
     }
     f.objective.rows.setZero(n_objective, 6);
+    f.seen.J_base.setZero(6, dof);
     f.objective.target.setZero(n_objective);
     fixtures.push_back(std::move(f));
   }
@@ -391,7 +400,7 @@ void Controller::Impl::assemble(const Eigen::Ref<const VectorX>& q) noexcept {
   g.setZero();
 
   for (Fixture& f : fixtures) {
-    const Jacobian& J = states[static_cast<std::size_t>(f.frame)].J_base;
+    const Jacobian& J = state_of(f).J_base;
     if (f.objective.rows.rows() > 0 && f.weight > 0.0) {
       f.primitive->objective(f.objective);
       // w ||C J dq - t||^2 = dq' J'(w C'C)J dq - 2 (w C't)'J dq + const: a 6x6 task-space
@@ -468,7 +477,7 @@ bool Controller::Impl::evaluate(const Eigen::Ref<const VectorX>& xv, Eigen::Ref<
   for (const Fixture& f : fixtures) {
     if (!f.layout.constrained() || f.layout.linear()) continue;
     const int dim = f.layout.dim;
-    const Jacobian& J = states[static_cast<std::size_t>(f.frame)].J_base;
+    const Jacobian& J = state_of(f).J_base;
     Vector6 dx;
     dx.noalias() = J * xv.head(n);
     ErrorValue value;
@@ -505,7 +514,7 @@ bool Controller::Impl::evaluate(const Eigen::Ref<const VectorX>& xv, Eigen::Ref<
 int Controller::Impl::non_finite_culprit() noexcept {
   for (std::size_t i = 0; i < fixtures.size(); ++i) {
     const Fixture& f = fixtures[i];
-    const Jacobian& J = states[static_cast<std::size_t>(f.frame)].J_base;
+    const Jacobian& J = state_of(f).J_base;
     bool finite = true;
     if (f.objective.rows.rows() > 0 && f.weight > 0.0) {
       Eigen::Matrix<double, 6, 6> metric;
@@ -568,7 +577,7 @@ double Controller::Impl::check_solution(int& culprit) const noexcept {
         excess = std::max(excess, problem.A.row(r).dot(x) - problem.ubA[r] + beyond_bound);
       }
     } else {
-      const Jacobian& J = states[static_cast<std::size_t>(f.frame)].J_base;
+      const Jacobian& J = state_of(f).J_base;
       Vector6 dx;
       dx.noalias() = J * x.head(n);
       ErrorValue value;
@@ -696,7 +705,7 @@ void Controller::Impl::report() noexcept {
   for (std::size_t i = 0; i < fixtures.size(); ++i) {
     const Fixture& f = fixtures[i];
     FixtureReport& r = reports[i];
-    const Jacobian& J = states[static_cast<std::size_t>(f.frame)].J_base;
+    const Jacobian& J = state_of(f).J_base;
     Vector6 dx;
     dx.noalias() = J * x.head(n);
     const double nominal = r.nominal_error;
@@ -773,8 +782,13 @@ CycleResult Controller::Impl::cycle(const Eigen::Ref<const VectorX>& q,
   // whatever the cycle's outcome).
   for (std::size_t i = 0; i < fixtures.size(); ++i) {
     Fixture& f = fixtures[i];
-    f.shrink = 0.0;
-    if (!f.primitive->update(states[static_cast<std::size_t>(f.frame)], user)) {
+    // The registration margin pulls the boundary in before any correction does.
+    f.shrink = f.pose.margin();
+    if (f.pose.moved()) {
+      f.pose.to_fixture(states[static_cast<std::size_t>(f.frame)], f.seen);
+      f.pose.to_fixture(user, f.seen_user);
+    }
+    if (!f.primitive->update(state_of(f), f.pose.moved() ? f.seen_user : user)) {
       if (result.culprit < 0) result.culprit = static_cast<int>(i);
       continue;
     }
@@ -909,6 +923,20 @@ int Controller::frame_index(const std::string& name) const {
 Solver& Controller::solver() noexcept { return *impl_->solver; }
 const FixtureLayout& Controller::fixture_layout(int index) const noexcept {
   return impl_->fixtures[static_cast<std::size_t>(index)].layout;
+}
+
+bool Controller::set_fixture_pose(int index, const FixturePose& pose) noexcept {
+  Impl& s = *impl_;
+  if (index < 0 || index >= static_cast<int>(s.fixtures.size())) return false;
+  Fixture& f = s.fixtures[static_cast<std::size_t>(index)];
+  if (s.assembly.frames[static_cast<std::size_t>(f.frame)].type == "closest_point") return false;
+  f.pose = pose;
+  s.truth->set_pose(index, pose);
+  return true;
+}
+
+const FixturePose& Controller::fixture_pose(int index) const noexcept {
+  return impl_->fixtures[static_cast<std::size_t>(index)].pose;
 }
 void Controller::reset() noexcept {
   impl_->x.setZero();

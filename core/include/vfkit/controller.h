@@ -9,6 +9,7 @@
 
 #include "vfkit/assembly.h"
 #include "vfkit/fixture_layout.h"
+#include "vfkit/fixture_pose.h"
 #include "vfkit/plugin_registry.h"
 #include "vfkit/problem.h"
 #include "vfkit/solver.h"
@@ -98,6 +99,13 @@ class Controller {
   int frame_index(const std::string& name) const;
   /// The layout of fixture `index` (assembly order): its rows, levels and enforced region.
   const FixtureLayout& fixture_layout(int index) const noexcept;
+  /// Moves fixture `index`'s geometry to `pose` (X_base_fixture and the registration margin,
+  /// fixture_pose.h) from the next step on. Real-time safe: noexcept, no allocation. Returns
+  /// false and changes nothing for an unknown index, or a fixture on a closest_point frame
+  /// (its frame's target is a base-frame point, which the pose would have to move too).
+  bool set_fixture_pose(int index, const FixturePose& pose) noexcept;
+  /// The pose of fixture `index` (identity, margin 0, unless set).
+  const FixturePose& fixture_pose(int index) const noexcept;
   /// The solver, to benchmark or reset it.
   Solver& solver() noexcept;
   /// Forgets the warm start (the next cycle solves cold).
