@@ -274,15 +274,49 @@ TEST_F(Fixture, AStateOfAnotherSizeOrFixtureIsBadSize) {
   EXPECT_EQ(next()->link, LinkStatus::ok);
 }
 
-TEST_F(Fixture, FixtureUpdatesAreRefusedAsUnsupported) {
+TEST_F(Fixture, AFixtureUpdateMovesTheFixtureInTheCycleOfItsState) {
   run(2);
   protocol::State s = state();
   s.sequence = ++sequence;
   s.stamp_ns = static_cast<std::uint64_t>(now += kPeriod);
   s.update_count = 1;
-  s.updates[0].flags = protocol::kUpdateMargin;
-  s.updates[0].margin = 1e-4;
-  expect_hold(deliver(s), LinkStatus::unsupported);
+  protocol::FixtureUpdate& u = s.updates[0];
+  u.fixture = 0;
+  u.flags = protocol::kUpdatePose | protocol::kUpdateMargin;
+  u.p_base_fixture = {0.0005, -0.0002, 0.0};
+  u.margin = 2e-4;
+  const Command* c = deliver(s);
+  ASSERT_NE(c, nullptr);
+  ASSERT_EQ(c->link, LinkStatus::ok) << protocol::to_string(c->link);
+  const FixturePose& pose = controller.fixture_pose(0);
+  EXPECT_TRUE(pose.moved());
+  EXPECT_EQ(pose.margin(), 2e-4);
+  // The point moved by the update's offset: the nominal error of this very cycle says so.
+  const Vector3 x0(assembly.fixtures[0].params["point"][0].get<double>(),
+                   assembly.fixtures[0].params["point"][1].get<double>(), 0.0);
+  const Vector3 tip = controller.frame_state(0).p_base;
+  EXPECT_NEAR(c->fixtures[0].nominal_error, (tip - x0 - Vector3(0.0005, -0.0002, 0.0)).norm(),
+              1e-15);
+}
+
+TEST_F(Fixture, AnUpdateThatCannotBeAppliedIsHeldAndMovesNothing) {
+  run(2);
+  for (int bad = 0; bad < 2; ++bad) {
+    protocol::State s = state();
+    s.sequence = ++sequence;
+    s.stamp_ns = static_cast<std::uint64_t>(now += kPeriod);
+    s.update_count = 2;
+    s.updates[0].fixture = 0;
+    s.updates[0].flags = protocol::kUpdateMargin;
+    s.updates[0].margin = 1e-4;  // a good one, first
+    s.updates[1].fixture = 0;
+    s.updates[1].flags = bad == 0 ? protocol::kUpdatePose : protocol::kUpdateMargin;
+    s.updates[1].quat_base_fixture = {0.5, 0.0, 0.0, 0.0};  // not a unit quaternion
+    s.updates[1].margin = -1e-4;
+    expect_hold(deliver(s), LinkStatus::bad_update);
+    EXPECT_EQ(controller.fixture_pose(0).margin(), 0.0) << "all of a state's updates, or none";
+  }
+  EXPECT_EQ(next()->link, LinkStatus::ok);
 }
 
 TEST_F(Fixture, TheWatchdogHoldsOnceAfterTheTimeoutAndThenWaitsForASync) {

@@ -26,7 +26,7 @@ UPDATE_POSE, UPDATE_MARGIN = 1, 2
 
 # LinkStatus, by wire value.
 LINK_STATUS = ["ok", "late", "missing", "duplicate", "out_of_order", "stale", "q_jump",
-               "non_finite", "corrupt", "bad_version", "bad_size", "timeout", "unsupported",
+               "non_finite", "corrupt", "bad_version", "bad_size", "timeout", "bad_update",
                "not_synchronised"]
 # vfkit::CycleStatus, by wire value (255: no cycle ran, the command is a hold).
 CYCLE_STATUS = ["ok", "invalid_input", "kinematics_error", "primitive_error", "infeasible",

@@ -36,8 +36,8 @@ const char* to_string(LinkStatus status) noexcept {
       return "bad_size";
     case LinkStatus::timeout:
       return "timeout";
-    case LinkStatus::unsupported:
-      return "unsupported";
+    case LinkStatus::bad_update:
+      return "bad_update";
     case LinkStatus::not_synchronised:
       return "not_synchronised";
   }

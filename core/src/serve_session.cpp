@@ -62,6 +62,13 @@ ServeSession::ServeSession(Controller& controller, const SessionOptions& options
     throw InputError("serve", "late factor, timeout periods and max jump must be positive");
   }
   period_ns_ = static_cast<std::int64_t>(std::llround(controller.assembly().period * 1e9));
+  const Assembly& a = controller.assembly();
+  for (int i = 0; i < fixtures_; ++i) {
+    const std::string& frame = a.fixtures[static_cast<std::size_t>(i)].frame;
+    for (const FrameSpec& f : a.frames) {
+      if (f.name == frame) movable_[static_cast<std::size_t>(i)] = f.type != "closest_point";
+    }
+  }
   q_.setZero(dof_);
   dq_.setZero(dof_);
   // No command was sent yet: a hold before the first sync has no position to name.
@@ -166,8 +173,8 @@ Command* ServeSession::on_datagram(const std::uint8_t* data, std::size_t size,
       status = LinkStatus::late;
     } else if (!sync && (q_ - q_reference_).lpNorm<Eigen::Infinity>() > options_.max_jump) {
       status = LinkStatus::q_jump;
-    } else if (s.update_count > 0) {
-      status = LinkStatus::unsupported;
+    } else if (!apply_updates()) {
+      status = LinkStatus::bad_update;
     }
   }
   if (status != LinkStatus::ok) return hold(status, s.sequence, s.stamp_ns, usable_q);
@@ -178,6 +185,31 @@ Command* ServeSession::on_datagram(const std::uint8_t* data, std::size_t size,
   }
   last_used_ns_ = now_ns;
   return run_cycle(sync);
+}
+
+// Checks every update of the state first and applies them only if all can be: a state's
+// updates take effect together, in the cycle of that state, or not at all.
+bool ServeSession::apply_updates() noexcept {
+  const protocol::State& s = state_;
+  for (int k = 0; k < s.update_count; ++k) {
+    const protocol::FixtureUpdate& u = s.updates[static_cast<std::size_t>(k)];
+    if (!movable_[u.fixture]) return false;
+    FixturePose& pose = pending_[static_cast<std::size_t>(k)];
+    pose = controller_.fixture_pose(u.fixture);
+    if ((u.flags & protocol::kUpdatePose) != 0) {
+      const auto& p = u.p_base_fixture;
+      const auto& q = u.quat_base_fixture;
+      if (!pose.set(Vector3(p[0], p[1], p[2]), Eigen::Quaterniond(q[0], q[1], q[2], q[3]))) {
+        return false;
+      }
+    }
+    if ((u.flags & protocol::kUpdateMargin) != 0 && !pose.set_margin(u.margin)) return false;
+  }
+  for (int k = 0; k < s.update_count; ++k) {
+    controller_.set_fixture_pose(s.updates[static_cast<std::size_t>(k)].fixture,
+                                 pending_[static_cast<std::size_t>(k)]);
+  }
+  return true;
 }
 
 Command* ServeSession::run_cycle(bool sync) noexcept {

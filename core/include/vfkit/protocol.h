@@ -59,7 +59,7 @@ enum class LinkStatus : std::uint8_t {
   bad_version = 9,        ///< a protocol version this server does not speak
   bad_size = 10,          ///< dof or a fixture index that does not match the controller
   timeout = 11,           ///< no usable state for the watchdog's periods: hold, then silence
-  unsupported = 12,       ///< a request this server does not implement (fixture updates)
+  bad_update = 12,        ///< a fixture update that cannot be applied (docs/serve.md)
   not_synchronised = 13,  ///< never sent: states before a sync are dropped (server statistics)
 };
 inline constexpr int kLinkStatusCount = 14;

@@ -11,8 +11,9 @@
 ///    another protocol version, which is answered with bad_version so a vendor sees why.
 ///  - synchronised: every datagram from the robot is answered. A state is used (the controller
 ///    steps) only if it is the next in sequence, on time, finite, of the controller's size and
-///    its q is within `max_jump` of the last commanded q_next; otherwise the answer is a hold
-///    (dq = 0) whose link status says which check failed.
+///    its q is within `max_jump` of the last commanded q_next, and its fixture updates (poses
+///    and margins, fixture_pose.h) can all be applied, which they then are, before the cycle;
+///    otherwise the answer is a hold (dq = 0) whose link status says which check failed.
 ///  - the watchdog: `timeout_periods` periods without a used state give one hold with status
 ///    timeout, and the session is not synchronised again until the robot sends a sync.
 ///
@@ -74,8 +75,8 @@ class ServeSession {
  private:
   protocol::Command* hold(protocol::LinkStatus status, std::uint64_t sequence,
                           std::uint64_t state_stamp_ns, bool from_state) noexcept;
-  protocol::LinkStatus check(std::int64_t now_ns, bool sync) const noexcept;
   protocol::Command* run_cycle(bool sync) noexcept;
+  bool apply_updates() noexcept;
 
   Controller& controller_;
   SessionOptions options_;
@@ -91,6 +92,8 @@ class ServeSession {
   VectorX q_reference_;  // the last command's q_next: where the robot should be now
   Vector6 wrench_ = Vector6::Zero();
   protocol::State state_;
+  std::array<FixturePose, protocol::kMaxFixtures> pending_{};  // updates checked, to apply
+  std::array<bool, protocol::kMaxFixtures> movable_{};         // not on a closest_point frame
   protocol::Command command_;
   std::array<std::uint64_t, protocol::kLinkStatusCount> counts_{};
   std::uint64_t cycles_ = 0;
