@@ -46,6 +46,17 @@ try:
                           fixture, f"127.0.0.1:{port}"], capture_output=True, text=True, timeout=60)
     # The example is a second robot on the same server: its sync takes the link over.
     assert out.returncode == 0 and "cycle 0: ok" in out.stdout, out.stdout + out.stderr
+    # The port-and-path scenario through the wire from Python, against vfkit run's trace.
+    import tempfile
+    with tempfile.TemporaryDirectory() as run:
+        subprocess.run([vfkit, "run", fixture, "--duration", "1", "--out", run, "--force",
+                        "--quiet"], check=True, timeout=120)
+        out = subprocess.run([sys.executable, os.path.join(source, "tools", "serve_scenario.py"),
+                              fixture, "--server", f"127.0.0.1:{port}", "--duration", "1",
+                              "--compare", os.path.join(run, "trace.csv")],
+                             capture_output=True, text=True, timeout=120)
+        assert out.returncode == 0, out.stdout + out.stderr
+        assert "largest |q - q_run| = 0" in out.stdout, out.stdout
     print("serve_python_test: ok")
 finally:
     serve.terminate()
