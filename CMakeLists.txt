@@ -69,6 +69,8 @@ endif()
 include(core/cmake/vfkit_add_plugin.cmake)
 
 add_subdirectory(core)
+# vfkit::client, the robot side of `vfkit serve` (tools/client).
+add_subdirectory(tools/client)
 
 # Every folder under plugins/, solvers/ and robots/ with a CMakeLists.txt is one plugin.
 foreach(kind_dir plugins solvers robots)
