@@ -302,8 +302,8 @@ TEST(Controller, AStartOutsideTheJointLimitsIsAnInputError) {
 }
 
 TEST(Controller, AProblemTooLargeToHoldIsAnInputErrorNotAnAllocationFailure) {
-  // 32 soft fixtures of 256 faces (one slack each) on a 1000-joint arm: n = 1032 variables,
-  // m = 8192 rows, (n + m) n = 9.5 million entries in H and A, past the 8.4 million cap.
+  // 8 soft fixtures of 256 faces (a slack per face) on a 1000-joint arm: n = 3048 variables,
+  // m = 2048 rows, (n + m) n = 15.5 million entries in H and A, past the 8.4 million cap.
   Json doc = point_assembly({{"form", "linear"},
                              {"hyperplanes", 256},
                              {"preferred", 0.001},
@@ -312,14 +312,14 @@ TEST(Controller, AProblemTooLargeToHoldIsAnInputErrorNotAnAllocationFailure) {
   doc["robot"]["params"]["links"] = std::vector<double>(1000, 0.001);
   doc["robot"].erase("q0");
   const Json point = doc["fixtures"][0];
-  for (int i = 1; i < 32; ++i) {
+  for (int i = 1; i < 8; ++i) {
     Json f = point;
     f["name"] = "point" + std::to_string(i);
     doc["fixtures"].push_back(f);
   }
   EXPECT_EQ(build_error(doc),
             "test.json: fixtures: expected a problem of at most 8388608 entries in H and A, "
-            "(n + m) n, got n = 1032 variables (1000 joints, 32 slacks) and m = 8192 rows: "
+            "(n + m) n, got n = 3048 variables (1000 joints, 2048 slacks) and m = 2048 rows: "
             "fewer fixtures, fewer hyperplanes or the nonlinear form");
 }
 

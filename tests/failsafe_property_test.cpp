@@ -18,8 +18,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <memory>
 #include <random>
@@ -207,8 +209,17 @@ class Episode {
   int tip_link_ = -1;
 };
 
+// VFKIT_PROPERTY_CYCLES (default 100000) scales every run's episodes: the sanitized suite
+// (tools/test_asan.sh) checks the same properties on a fifth of the cycles.
+int scaled_episodes(int episodes) {
+  const char* env = std::getenv("VFKIT_PROPERTY_CYCLES");
+  const double total = env ? std::atof(env) : 100000.0;
+  return std::max(1, static_cast<int>(episodes * std::min(1.0, total / 100000.0)));
+}
+
 Stats run(const std::string& solver, const std::string& form, int episodes, int cycles,
           unsigned seed) {
+  episodes = scaled_episodes(episodes);
   PluginRegistry registry;
   std::mt19937 rng(seed);
   Stats stats;

@@ -113,7 +113,7 @@ TEST(QpDump, SizesAreCheckedAgainstTheArraysBeforeAllocating) {
 TEST(QpDump, DeclaredSlacksMustKeepTheirStructure) {
   const Json good = problem_to_json(small_problem());
   const std::string rule =
-      "slacks[0]: slack variable 2 must have A = -1 in its rows and 0 in every other, H[2][2] > 0 "
+      "slacks[0]: slack variable 2 must have A = -1 in its row and 0 in every other, H[2][2] > 0 "
       "and no other entry in its row and column of H";
   Json d = good;
   d["A"][0][2] = -2.0;

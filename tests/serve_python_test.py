@@ -42,7 +42,7 @@ try:
     held = client.cycle(jumped)
     assert held.link == "q_jump" and held.q_next == jumped, held
 
-    out = subprocess.run([sys.executable, os.path.join(source, "client", "python", "example.py"),
+    out = subprocess.run([sys.executable, os.path.join(source, "tools", "client", "python", "example.py"),
                           fixture, f"127.0.0.1:{port}"], capture_output=True, text=True, timeout=60)
     # The example is a second robot on the same server: its sync takes the link over.
     assert out.returncode == 0 and "cycle 0: ok" in out.stdout, out.stdout + out.stderr

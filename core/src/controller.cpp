@@ -446,7 +446,7 @@ void Controller::Impl::size_problem() {
   for (const Fixture& f : fixtures) {
     for (int k = 0; k < f.layout.slacks; ++k) {
       problem.slacks[static_cast<std::size_t>(f.first_slack + k)] =
-          SlackLink{f.first_row, !f.layout.linear(), f.layout.linear() ? f.layout.rows : 1};
+          SlackLink{f.first_row + k, !f.layout.linear()};
     }
   }
   // The structure that does not depend on q: slack columns and costs, the open lower side of
@@ -461,7 +461,7 @@ void Controller::Impl::size_problem() {
       const int v = dof + f.first_slack + k;
       problem.H(v, v) = h;
       problem.lb[v] = 0.0;
-      if (f.layout.linear()) problem.A.col(v).segment(f.first_row, f.layout.rows).setConstant(-1.0);
+      if (f.layout.linear()) problem.A(f.first_row + k, v) = -1.0;
     }
   }
   x = VectorX::Zero(shape.n());
@@ -671,8 +671,8 @@ double Controller::Impl::check_solution(int& culprit) const noexcept {
       for (int k = 0; k < f.layout.rows; ++k) {
         const int r = f.first_row + k;
         double beyond_bound = 0.0;
-        if (f.layout.soft) {
-          const int js = n + f.first_slack;
+        if (k < f.layout.slacks) {
+          const int js = n + f.first_slack + k;
           beyond_bound = std::max(0.0, x[js] - problem.ub[js]);
         }
         excess = std::max(excess, problem.A.row(r).dot(x) - problem.ubA[r] + beyond_bound);

@@ -60,10 +60,7 @@ FixtureLayout make_fixture_layout(const ConstraintSpec& spec, ErrorShape shape, 
       f.normals(0, 0) = 1.0;
     }
   }
-  // One slack per soft fixture, shared by its faces: the penetration past the preferred
-  // polytope, the same distance a nonlinear fixture's slack measures. (A slack per face would
-  // make a ball's band stiffer wherever the error crosses several faces at once.)
-  f.slacks = f.soft ? 1 : 0;
+  f.slacks = f.soft ? f.rows : 0;
   auto enforced = [&](double r) {
     const double h = f.level(r);
     return EnforcedRegion{h, h * f.circumradius};

@@ -117,10 +117,7 @@ Json problem_to_json(const Problem& p) {
                      "dumped (use the linear form)");
   }
   Json slacks = Json::array();
-  for (const SlackLink& s : p.slacks) {
-    slacks.push_back(s.rows == 1 ? Json::array({s.row, s.nonlinear})
-                                 : Json::array({s.row, s.nonlinear, s.rows}));
-  }
+  for (const SlackLink& s : p.slacks) slacks.push_back(Json::array({s.row, s.nonlinear}));
   return {{"n", p.shape.n()},
           {"m", p.shape.m_linear},
           {"n_dq", p.shape.n_dq},
@@ -191,48 +188,36 @@ Problem problem_from_json(const Json& dump) {
   if (shape.n_slack > 0) {
     const Json& slacks = dump.at("slacks");
     if (!slacks.is_array() || static_cast<int>(slacks.size()) != shape.n_slack) {
-      throw InputError("slacks", "expected " + std::to_string(shape.n_slack) +
-                                     " [row, nonlinear] or [row, nonlinear, rows] entries");
+      throw InputError("slacks",
+                       "expected " + std::to_string(shape.n_slack) + " [row, nonlinear] pairs");
     }
     for (int k = 0; k < shape.n_slack; ++k) {
       const Json& s = slacks[static_cast<std::size_t>(k)];
       const std::string path = "slacks[" + std::to_string(k) + "]";
-      const bool has_rows = s.is_array() && s.size() == 3;
-      if (!s.is_array() || (s.size() != 2 && s.size() != 3) || !s[0].is_number_integer() ||
-          !s[1].is_boolean() || s[1].get<bool>() || (has_rows && !s[2].is_number_integer()) ||
-          s[0].get<long long>() < 0 ||
-          (has_rows &&
-           (s[2].get<long long>() < 1 || s[0].get<long long>() + s[2].get<long long>() > m)) ||
-          s[0].get<long long>() >= m) {
-        throw InputError(path,
-                         "expected [row, false] or [row, false, rows] with 0 <= row, rows >= 1 "
-                         "and row + rows <= m");
+      if (!s.is_array() || s.size() != 2 || !s[0].is_number_integer() || !s[1].is_boolean() ||
+          s[0].get<long long>() < 0 || s[0].get<long long>() >= m || s[1].get<bool>()) {
+        throw InputError(path, "expected [row, false] with 0 <= row < m");
       }
-      p.slacks[static_cast<std::size_t>(k)] =
-          SlackLink{s[0].get<int>(), false, has_rows ? s[2].get<int>() : 1};
+      p.slacks[static_cast<std::size_t>(k)] = SlackLink{s[0].get<int>(), false};
     }
     // The structure solvers rely on (problem.h): slack k, variable j = n_dq + k, relaxes only
-    // its rows with coefficient -1, has a positive diagonal entry of H and no coupling, and no
+    // its row with coefficient -1, has a positive diagonal entry of H and no coupling, and no
     // two slacks share a row. A dump that breaks it would make a structure-exploiting solver
     // answer a different problem.
     std::vector<char> row_taken(static_cast<std::size_t>(m), 0);
     for (int k = 0; k < shape.n_slack; ++k) {
       const int j = shape.n_dq + k;
       const int row = p.slacks[static_cast<std::size_t>(k)].row;
-      const int rows = p.slacks[static_cast<std::size_t>(k)].rows;
       const std::string path = "slacks[" + std::to_string(k) + "]";
-      bool ok = p.H(j, j) > 0.0;
-      for (int r = row; r < row + rows; ++r) {
-        if (row_taken[static_cast<std::size_t>(r)]++) {
-          throw InputError(path, "row " + std::to_string(r) + " is relaxed by two slacks");
-        }
-        ok = ok && p.A(r, j) == -1.0;
+      if (row_taken[static_cast<std::size_t>(row)]++) {
+        throw InputError(path, "row " + std::to_string(row) + " is relaxed by two slacks");
       }
-      for (int r = 0; r < m && ok; ++r) ok = (r >= row && r < row + rows) || p.A(r, j) == 0.0;
+      bool ok = p.A(row, j) == -1.0 && p.H(j, j) > 0.0;
+      for (int r = 0; r < m && ok; ++r) ok = r == row || p.A(r, j) == 0.0;
       for (int i = 0; i < n && ok; ++i) ok = i == j || (p.H(i, j) == 0.0 && p.H(j, i) == 0.0);
       if (!ok) {
         throw InputError(path, "slack variable " + std::to_string(j) +
-                                   " must have A = -1 in its rows and 0 in every other, H[" +
+                                   " must have A = -1 in its row and 0 in every other, H[" +
                                    std::to_string(j) + "][" + std::to_string(j) +
                                    "] > 0 and no other entry in its row and column of H");
       }

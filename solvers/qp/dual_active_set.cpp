@@ -177,16 +177,13 @@ bool DualActiveSet::analyse(const Problem& p) noexcept {
   // links to nonlinear rows, every column is examined.
   bool trusted = opt_.exploit_structure && !p.slacks.empty();
   for (const SlackLink& link : p.slacks)
-    trusted =
-        trusted && !link.nonlinear && link.row >= 0 && link.rows >= 1 && link.row + link.rows <= m_;
+    trusted = trusted && !link.nonlinear && link.row >= 0 && link.row < m_;
   const int n_dq = p.shape.n_dq;
   for (int j = 0; j < n_; ++j) {
     int row = -1;
     bool separable;
     if (trusted) {
-      // A slack shared by several rows (a polytope's faces) couples them: a dense variable.
-      separable =
-          j >= n_dq && H(j, j) > 0.0 && p.slacks[static_cast<std::size_t>(j - n_dq)].rows == 1;
+      separable = j >= n_dq && H(j, j) > 0.0;
       if (separable) row = p.slacks[static_cast<std::size_t>(j - n_dq)].row;
     } else {
       // A dense column usually has an off-diagonal entry near its top: test the first one

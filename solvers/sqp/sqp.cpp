@@ -332,24 +332,18 @@ class SqpSolver final : public Solver {
         // c + a (s' - s) <= 0
         if (a < 0.0) low = x[v] - c_[link.row] / a;
         if (a > 0.0) high = x[v] - c_[link.row] / a;
-      } else if (!link.nonlinear && link.row >= 0 && link.row + link.rows <= m_lin_) {
-        // The slack values that satisfy every row it relaxes: the intersection of theirs.
-        bool any = false;
-        for (int r = link.row; r < link.row + link.rows; ++r) {
-          const double a = problem.A(r, v);
-          if (a == 0.0) continue;
-          const double rest = problem.A.row(r).dot(x) - a * x[v];
-          const double s1 = is_infinite(problem.lbA[r])
-                                ? -std::copysign(std::numeric_limits<double>::infinity(), a)
-                                : (problem.lbA[r] - rest) / a;
-          const double s2 = is_infinite(problem.ubA[r])
-                                ? std::copysign(std::numeric_limits<double>::infinity(), a)
-                                : (problem.ubA[r] - rest) / a;
-          low = std::max(low, std::min(s1, s2));
-          high = std::min(high, std::max(s1, s2));
-          any = true;
-        }
-        if (!any) continue;
+      } else if (!link.nonlinear && link.row >= 0 && link.row < m_lin_) {
+        const double a = problem.A(link.row, v);
+        if (a == 0.0) continue;
+        const double rest = problem.A.row(link.row).dot(x) - a * x[v];
+        double s1 = is_infinite(problem.lbA[link.row])
+                        ? -std::copysign(std::numeric_limits<double>::infinity(), a)
+                        : (problem.lbA[link.row] - rest) / a;
+        double s2 = is_infinite(problem.ubA[link.row])
+                        ? std::copysign(std::numeric_limits<double>::infinity(), a)
+                        : (problem.ubA[link.row] - rest) / a;
+        low = std::min(s1, s2);
+        high = std::max(s1, s2);
       } else {
         continue;
       }

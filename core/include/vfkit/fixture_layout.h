@@ -62,7 +62,7 @@ struct FixtureLayout {
   int dim = 0;             ///< length of the error vector (0..3)
   bool soft = false;       ///< a safety band (limit > preferred) paid for with slack
   int rows = 0;            ///< linear rows (N, 1 for a half-space); 1 if nonlinear; 0 if none
-  int slacks = 0;          ///< 1 if soft (shared by the linear rows), else 0
+  int slacks = 0;          ///< one per row if soft
   double preferred = 0.0;  ///< radius of the preferred region, as written (region units)
   double limit = 0.0;      ///< radius of the forbidden boundary, as written (>= preferred)
   /// Rows of the linear form: unit normals n_k in error space (the first `dim` columns).

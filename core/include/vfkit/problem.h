@@ -9,9 +9,8 @@
 ///          lb <= x <= ub              (joint and step bounds on dq, slack bounds on s)
 ///
 /// The structure stays explicit so a solver can exploit it: the first n_dq variables are dq;
-/// each of the n_slack slacks that follow relaxes one row, or a run of consecutive linear rows
-/// (the faces of one fixture's polytope, SlackLink::rows), with coefficient -1, appears in no
-/// other row, and has a diagonal block of H (no coupling). No two slacks share a row.
+/// each of the n_slack slacks that follow relaxes exactly one row (linear or nonlinear) with
+/// coefficient -1, appears in no other row, and has a diagonal block of H (no coupling).
 
 #include <vector>
 
@@ -41,12 +40,10 @@ class NonlinearConstraints {
                         Eigen::Ref<MatrixX> dc_dx) const noexcept = 0;
 };
 
-/// Which rows a slack variable relaxes.
+/// Which row a slack variable relaxes.
 struct SlackLink {
   int row = -1;            ///< index into A's rows, or into the nonlinear constraints
   bool nonlinear = false;  ///< true: `row` indexes c(x)
-  /// Linear rows row, row + 1, ..., row + rows - 1 (one fixture's faces); 1 if nonlinear.
-  int rows = 1;
 };
 
 /// One cycle's problem. Sized once with resize(); the controller overwrites the values every

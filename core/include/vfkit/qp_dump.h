@@ -18,9 +18,8 @@ Json problem_to_json(const Problem& problem);
 
 /// Reads a dump. Throws InputError with the JSON path of the bad value (`H[2][1]: expected a
 /// number, got "x"`), for inconsistent sizes, a non-symmetric H, lb > ub or lbA > ubA, and
-/// for declared slacks that break the structure of problem.h (coefficient -1 in its rows only,
-/// a positive diagonal entry of H and no coupling, no row relaxed twice). A slack entry is
-/// [row, false] or [row, false, rows] (rows consecutive rows from `row`).
+/// for declared slacks that break the structure of problem.h (coefficient -1 in one row only,
+/// a positive diagonal entry of H and no coupling, one slack per row).
 Problem problem_from_json(const Json& dump);
 
 /// Reads a dump file; errors name the file.
