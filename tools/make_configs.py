@@ -105,6 +105,7 @@ slope = AMPLITUDE * 2 * math.pi / WAVELENGTH * math.cos(2 * math.pi * START / WA
 # Unit normal in the base xy plane, perpendicular to the tangent (1, slope), towards +x.
 normal_base = [abs(slope) / math.hypot(1, slope), -math.copysign(1.0, slope) / math.hypot(1, slope), 0.0]
 normal_handle = [normal_base[0], -normal_base[1], 0.0]  # handle axes: y and z flipped
+STIFFNESS = 5000.0  # N/m: the band's edge (1.75 mm) at 8.75 N on the tip, past the 2 N ramp
 RAMP = {
     "description": "a gradually increasing force normal to the path: 0 to 2 N in 2 s",
     "duration": 2.0,
@@ -138,6 +139,19 @@ def main():
                   port_and_path(form, w_s, RAMP, f"port and path, normal force, {kind}, {form}",
                                 f"Figures 6 and 7: {kind} (w_s = {w_s:g}), {form} form; " +
                                 RAMP["description"]))
+    # Figures 6 and 7 with a physical stiffness instead of the paper's raw slack weight: the
+    # band resists in proportion to the penetration (docs/fixture-format.md, "Stiffness"); the
+    # nonlinear form, whose ball bands follow the declared stiffness exactly.
+    doc = port_and_path("nonlinear", W_SOFT, RAMP,
+                        "port and path, normal force, stiffness 5000 N/m, nonlinear",
+                        "Figures 6 and 7 with constraint.stiffness 5000 N/m on the path and the "
+                        "port, nonlinear form; " + RAMP["description"])
+    for fixture in doc["fixtures"]:
+        constraint = fixture.get("constraint")
+        if constraint and "slack_weight" in constraint:
+            del constraint["slack_weight"]
+            constraint["stiffness"] = STIFFNESS
+    write("port_and_path_normal_force_stiffness_nonlinear.json", doc)
 
 
 # Figure 5: a planar 6-link arm whose joint 3 is held within 5 mm of where it starts while a

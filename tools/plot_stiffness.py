@@ -34,14 +34,19 @@ def settled_penetration(vfkit, template, stiffness, period, force, form, work):
     floor["constraint"]["form"] = form
     config["solver"]["plugin"] = "qp" if form == "linear" else "sqp"
     config["period"] = period
-    config["scenario"]["force"]["wrench"] = [0, 0, -force, 0, 0, 0]
+    # The tip starts on the preferred boundary, and the push lasts six time constants of the
+    # spring's approach, 1 / (K k) s (k: the input's force gain).
+    floor["params"]["point"] = [0, 0, floor["constraint"]["preferred"]]
+    config["scenario"]["duration"] = max(3.0, 6.0 / (stiffness * config["input"]["force_gain"]))
+    # +z of the Steady-Hand's tool-tip frame points down, into the floor.
+    config["scenario"]["force"]["wrench"] = [0, 0, force, 0, 0, 0]
     # The template names its robot by plugin (no relative file paths): it runs from anywhere.
     path = os.path.join(work, "assembly.json")
     with open(path, "w") as f:
         json.dump(config, f)
     out = os.path.join(work, "run")
     subprocess.run([vfkit, "run", path, "--out", out, "--force"], check=True,
-                   stdout=subprocess.DEVNULL)
+                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     with open(os.path.join(out, "trace.csv")) as f:
         rows = list(csv.DictReader(f))
     error = float(rows[-1][floor["name"] + "_error"])
@@ -66,18 +71,17 @@ def main(argv):
         for stiffness, color in zip(stiffnesses, colors):
             edge_force = stiffness * depth
             forces = [edge_force * x for x in (0.1, 0.3, 0.5, 0.7, 0.9, 1.2, 1.5)]
-            ax.plot([0, edge_force, 1.6 * edge_force], [0, depth * 1e3, depth * 1e3], color=color,
-                    lw=1, alpha=0.5, label="F / K up to the edge, K = %g N/m" % stiffness)
+            ax.plot([0, depth * 1e3, depth * 1e3], [0, edge_force, 1.6 * edge_force], color=color,
+                    lw=1, label="F = K x penetration, then the wall; K = %g N/m" % stiffness)
             for period, marker in zip(periods, ["o", "x"]):
                 pen = [settled_penetration(args.vfkit, template, stiffness, period, F, args.form,
                                            work)[0] for F in forces]
-                ax.plot(forces, [p * 1e3 for p in pen], marker, color=color, ms=6,
+                ax.plot([p * 1e3 for p in pen], forces, marker, color=color, ms=6, mfc="none",
                         label="measured, K = %g N/m, T = %g ms" % (stiffness, period * 1e3))
-    ax.axhline(depth * 1e3, color="k", ls="--", lw=0.8)
-    ax.text(0.02, depth * 1e3, " outer edge (limit)", va="bottom", fontsize=8)
-    ax.set_xscale("log")
-    ax.set_xlabel("push F (N)")
-    ax.set_ylabel("penetration past the preferred boundary (mm)")
+    ax.axvline(depth * 1e3, color="k", ls="--", lw=0.8)
+    ax.text(depth * 1e3, 0.2, "outer edge (limit) ", ha="right", fontsize=8)
+    ax.set_xlabel("penetration past the preferred boundary (mm)")
+    ax.set_ylabel("push F (N)")
     ax.set_title("A soft band of stiffness K, %s form, at 1 ms and 30 ms" % args.form)
     ax.legend(fontsize=7, loc="upper left")
     fig.tight_layout()
