@@ -35,7 +35,9 @@ if(VFKIT_FUZZ)
   # The oracles are not under test: no coverage (their loops would drown the solvers' features
   # and slow libFuzzer tenfold) and no sanitizers.
   set_source_files_properties(qp_oracle.cpp nlp_oracle.cpp PROPERTIES
-    COMPILE_OPTIONS "-fno-sanitize=fuzzer-no-link,address,undefined")
+    COMPILE_OPTIONS "-fno-sanitize=fuzzer-no-link,address,undefined"
+    # clang refuses a precompiled header built with other sanitizer flags.
+    SKIP_PRECOMPILE_HEADERS ON)
 endif()
 
 foreach(target IN LISTS vfkit_fuzz_targets)
