@@ -63,7 +63,7 @@ vfkit_core_test(primitives_integration_test
   DEPENDS planar_nlink qp ipopt stay_on_point maintain_direction move_along_line rotate_around_line
           stay_above_plane follow_curve port follow_input)
 # Soft bands as springs of a declared stiffness, and the feedback wrench (docs/fixture-format.md).
-vfkit_core_test(soft_stiffness_test
+vfkit_core_test(soft_stiffness_test LINK vfkit_test_support
   DEPENDS planar_nlink urdf stay_above_plane port follow_input qp sqp)
 
 vfkit_core_test(fixture_pose_test LINK vfkit_test_support

@@ -10,6 +10,7 @@
 #include <vfkit/polytope.h>
 
 #include "allocation_counter.h"
+#include "built_controller.h"
 
 namespace vfkit {
 namespace {
@@ -49,23 +50,6 @@ Json point_assembly(const Json& constraint, const Vector3& offset = Vector3::Zer
       {"input", {{"force_gain", 1.0}, {"max_translation", 0.01}}},  // forces in base axes
       {"bounds", {{"max_joint_step", {0.05}}}},
   };
-}
-
-struct Built {
-  PluginRegistry registry;
-  std::unique_ptr<Controller> controller;
-  explicit Built(const Json& document)
-      : controller(
-            std::make_unique<Controller>(parse_assembly(document, ".", "test.json"), registry)) {}
-};
-
-std::string build_error(const Json& document) {
-  try {
-    Built built(document);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
 }
 
 const Json kHardLinear = {{"form", "linear"}, {"hyperplanes", 16}, {"preferred", 0.001}};

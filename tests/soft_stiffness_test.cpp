@@ -12,6 +12,8 @@
 
 #include <vfkit/controller.h>
 
+#include "built_controller.h"
+
 namespace vfkit {
 namespace {
 
@@ -26,23 +28,6 @@ Vector3 planar_tip(const std::vector<double>& q) {
     y += kLinks[i] * std::sin(angle);
   }
   return {x, y, 0.0};
-}
-
-struct Built {
-  PluginRegistry registry;
-  std::unique_ptr<Controller> controller;
-  explicit Built(const Json& document)
-      : controller(
-            std::make_unique<Controller>(parse_assembly(document, ".", "test.json"), registry)) {}
-};
-
-std::string build_error(const Json& document) {
-  try {
-    Built built(document);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
 }
 
 // Band of the plane: the tip may come within 2 mm of the plane freely (preferred -2 mm), then
