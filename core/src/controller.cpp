@@ -800,6 +800,7 @@ bool Controller::Impl::hold_true_boundaries(const Eigen::Ref<const VectorX>& q,
 
 void Controller::Impl::report() noexcept {
   const int n = dof;
+  bool hand_map_ready = false;
   for (std::size_t i = 0; i < fixtures.size(); ++i) {
     const Fixture& f = fixtures[i];
     FixtureReport& r = reports[i];
@@ -860,6 +861,10 @@ void Controller::Impl::report() noexcept {
           joint_torque.noalias() = J.transpose().lazyProduct(gradient_task.transpose());
         }
         joint_torque *= -r.spring_force;
+        if (!hand_map_ready) {  // once per cycle, only when some band is penetrated
+          prepare_hand_map();
+          hand_map_ready = true;
+        }
         r.feedback_wrench = hand_wrench(joint_torque);
       }
     }
@@ -1044,7 +1049,6 @@ CycleResult Controller::Impl::cycle(const Eigen::Ref<const VectorX>& q,
   }
   // Step 5: the step on the true kinematics.
   if (!hold_true_boundaries(q, result)) return result;
-  if (driven_frame >= 0) prepare_hand_map();
   report();
   result.status = CycleStatus::ok;
   for (const FixtureReport& r : reports) result.objective += r.objective + r.slack_cost;
