@@ -97,9 +97,7 @@ struct Fixture {
   // bound) is never passed, and m = r with slope 1 at r0, so at equilibrium (dq = 0) the slack
   // is the penetration and its multiplier the spring force along the normal, as in the linear
   // form. Smooth everywhere and linear in s, unlike ||e|| itself (not differentiable at 0).
-  bool nonlinear_ball_band() const noexcept {
-    return layout.soft && !layout.linear() && layout.shape != ErrorShape::halfspace;
-  }
+  // Returns r0 (region units).
   double ball_tangent_radius(double level) const noexcept {
     return std::max({e0.head(layout.dim).norm(), level, 1e-3 * layout.limit});
   }
@@ -570,7 +568,7 @@ void Controller::Impl::write_levels(const Fixture& f) noexcept {
 }
 
 // The nonlinear form: a half-space e(dx) <= level + s; a hard region 0.5 ||e(dx)||^2 <= 0.5
-// level^2; a band ||e(dx)|| <= level + s, posed smoothly (nonlinear_ball_band()).
+// level^2; a band ||e(dx)|| <= level + s, posed smoothly (Fixture::ball_tangent_radius()).
 bool Controller::Impl::evaluate(const Eigen::Ref<const VectorX>& xv, Eigen::Ref<VectorX> c,
                                 Eigen::Ref<MatrixX> dc_dx) const noexcept {
   const int n = dof;
@@ -596,7 +594,7 @@ bool Controller::Impl::evaluate(const Eigen::Ref<const VectorX>& xv, Eigen::Ref<
       c[j] = 0.5 * (value.e.head(dim).squaredNorm() - level * level);
       gradient_task.noalias() = value.e.head(dim).transpose() * value.de_ddx.topRows(dim);
     } else {
-      // m(||e||) - level - s <= 0 with m tangent to ||e|| at r0: see nonlinear_ball_band().
+      // m(||e||) - level - s <= 0 with m tangent to ||e|| at r0: see ball_tangent_radius().
       const double r0 = f.ball_tangent_radius(level);
       c[j] = (value.e.head(dim).squaredNorm() + r0 * r0) / (2.0 * r0) - level - s;
       gradient_task.noalias() =
