@@ -85,6 +85,7 @@ class LsiSolver final : public Solver {
     r_ = VectorX::Zero(n_ + 1);
     W_ = MatrixX::Zero(n_ + 1, n_ + 1);
     b_ = VectorX::Zero(n_ + 1);
+    diag_ = VectorX::Zero(n_ + 1);
     passive_.assign(static_cast<std::size_t>(nc), 0);
     list_.assign(static_cast<std::size_t>(nc), 0);
   }
@@ -283,8 +284,75 @@ class LsiSolver final : public Solver {
     // x = R^-1 (z + f) = L^-T (z + f).
     x = (-sigma / r_[n]) * r_.head(n) + f_;
     L.transpose().solveInPlace(x);
+    polish(p, nc, x);
     info.status = SolverStatus::optimal;
     return info.status;
+  }
+
+  // NNLS's z = -sigma r / r_{n+1} divides by r_{n+1} = -1 / (1 + |z / sigma|^2), so z loses
+  // digits in proportion to |z|^2 (far from the origin at unit data: |x| = 2e6 gave x to
+  // 5e-6 relative). The passive set P of NNLS is the LDP's active set, and its optimum solves
+  // G_P' z = h_P with z = G_P mu, mu >= 0: by Householder QR of G_P = Q R, mu = R^-1 R^-T h_P
+  // and z = Q R^-T h_P, exact to cond(G_P) eps. The polished point replaces NNLS's if P is
+  // independent (pivots above 1e-10 of the largest), mu >= 0 and it satisfies the
+  // constraints; u_ then holds mu in NNLS's units (stationarity() reads it).
+  void polish(const Problem& p, int nc, Eigen::Ref<VectorX> x) noexcept {
+    const int n = n_;
+    int count = 0;
+    for (int j = 0; j < nc; ++j) {
+      if (u_[j] <= 0.0) continue;
+      if (count == n) return;  // more active columns than dimensions: dependent
+      list_[static_cast<std::size_t>(count)] = j;
+      W_.col(count).head(n) = E_.col(j).head(n);
+      ++count;
+    }
+    if (count == 0) return;
+    double rmax = 0.0;
+    for (int k = 0; k < count; ++k) {
+      auto v = W_.col(k).segment(k, n - k);
+      const double alpha = v.norm();
+      const double beta = v[0] > 0.0 ? -alpha : alpha;
+      diag_[k] = beta;
+      rmax = std::max(rmax, alpha);
+      if (alpha == 0.0) return;
+      v[0] -= beta;  // v = x - beta e1 stays below R's row k: reflector I - 2 v v' / v'v
+      const double vv = v.squaredNorm();
+      for (int c = k + 1; c < count; ++c) {
+        auto y = W_.col(c).segment(k, n - k);
+        y -= (2.0 * v.dot(y) / vv) * v;
+      }
+    }
+    for (int k = 0; k < count; ++k)
+      if (!(std::abs(diag_[k]) > 1e-10 * rmax)) return;
+    // y = R^-T h_P (forward), z = Q [y; 0] (reflectors in reverse), mu = R^-1 y (backward).
+    auto y = b_.head(n);
+    for (int k = 0; k < count; ++k) {
+      double v = h_[list_[static_cast<std::size_t>(k)]];
+      for (int j = 0; j < k; ++j) v -= W_(j, k) * y[j];
+      y[k] = v / diag_[k];
+    }
+    auto z = w_.head(n);  // w_ is recomputed by every NNLS iteration
+    z.setZero();
+    z.head(count) = y.head(count);
+    for (int k = count - 1; k >= 0; --k) {
+      auto v = W_.col(k).segment(k, n - k);
+      auto t = z.segment(k, n - k);
+      t -= (2.0 * v.dot(t) / v.squaredNorm()) * v;
+    }
+    auto mu = z_.head(count);
+    for (int k = count - 1; k >= 0; --k) {
+      double v = y[k];
+      for (int j = k + 1; j < count; ++j) v -= W_(k, j) * mu[j];
+      mu[k] = v / diag_[k];
+      if (mu[k] < 0.0) return;
+    }
+    auto candidate = hd_.head(n);  // hd_ is recomputed before its next use
+    candidate = z + f_;
+    L_.triangularView<Eigen::Lower>().transpose().solveInPlace(candidate);
+    if (!candidate.allFinite() || !satisfies_constraints(p, candidate)) return;
+    x = candidate;
+    const double to_nnls = -r_[n] / sigma_;  // stationarity() maps u back by sigma / -r_{n+1}
+    for (int k = 0; k < count; ++k) u_[list_[static_cast<std::size_t>(k)]] = mu[k] * to_nnls;
   }
 
   // Farkas' lemma on the original data. NNLS ended with sum_i u_i L^-1 G_i' / |L^-1 G_i'| = 0
@@ -515,7 +583,7 @@ class LsiSolver final : public Solver {
   double eps_ = 0.0;    // proximal weight of this solve (0: H positive definite)
   double sigma_ = 1.0;  // scale of the LDP's right-hand sides in the last NNLS
   MatrixX L_, E_, W_;
-  VectorX h_, h0_, norm_, f_, gk_, xk_, hd_, u_, w_, z_, r_, b_;
+  VectorX h_, h0_, norm_, f_, gk_, xk_, hd_, u_, w_, z_, r_, b_, diag_;
   std::vector<char> passive_;
   std::vector<int> list_;
 };

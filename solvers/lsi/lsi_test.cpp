@@ -35,6 +35,36 @@ TEST(Lsi, SolveAllocatesNothing) {
   }
 }
 
+// A vertex of nearly opposite rows (0 and 1) far from the origin: |x| = 2e6 on unit data, the
+// input tests/fuzz/regressions/qp_solver/lsi_within_tolerance_at_an_ill_conditioned_vertex in y.
+// NNLS's z = -r / r_{n+1} loses digits with |z|^2 (x to 5e-6 relative); the polish on NNLS's
+// active set gives it to 1e-9. The exact optimum (rational arithmetic over every active set):
+// x = (162, -36474, 6027988 / 3, -5919046 / 3), rows 0, 1 at their lower sides, row 2 at its
+// upper side, row 3 an equality.
+TEST(Lsi, PolishedAtAnIllConditionedVertexFarFromTheOrigin) {
+  constexpr double kInf = kInfinity;
+  Problem p;
+  p.resize(ProblemShape{.n_dq = 4, .n_slack = 0, .m_linear = 4, .m_nonlinear = 0});
+  const double d = 14.863476562500001, o = 12.9150390625;
+  p.H << d, o, o, o, o, d, o, o, o, o, d, o, o, o, o, d;
+  p.g.setConstant(7.1875);
+  p.A << -1.953125, -2, -2, -2, 1.796875, 1.796875, 1.796875, 1.796875, 1.796875, -1.796875,
+      -1.8125, -1.8125, 1.53125, 1.515625, -1.03125, -1.078125;
+  p.lbA << 3.59375, 3.59375, 3.59375, 3.4375;
+  p.ubA << 11.1875, 11.1875, 11.1875, 3.4375;
+  p.lb << -kInf, -kInf, 1.03125, -kInf;
+  p.ub << kInf, kInf, kInf, 1.03125;
+  Eigen::Vector4d exact(162.0, -36474.0, 6027988.0 / 3.0, -5919046.0 / 3.0);
+  PluginRegistry registry;
+  auto solver = registry.create_solver("lsi", Json::object(), {});
+  solver->configure(p.shape);
+  VectorX x = VectorX::Zero(4);
+  const SolveInfo info = solver->solve(p, x);
+  ASSERT_EQ(info.status, SolverStatus::optimal);
+  EXPECT_LE((x - exact).lpNorm<Eigen::Infinity>(), 1e-9 * exact.lpNorm<Eigen::Infinity>())
+      << x.transpose();
+}
+
 // The problem on which lsi's NNLS once stopped short (its safeguard refused a column and no
 // other could enter) and lsi said optimal for an x violating row 1 by 23: the input
 // tests/fuzz/regressions/qp_solver/lsi_optimal_but_infeasible_scale10 decoded. In y = x / 10
@@ -82,9 +112,10 @@ TEST(Lsi, NeverCallsOptimalAPointThatViolatesAConstraint) {
 // certified objective or of feasibility, and solves the listed ones (HS52 and the other
 // equality-constrained semidefinite problems among them) to 1e-9.
 TEST(Lsi, MarosMeszarosNeverInfeasibleNeverWronglyOptimal) {
-  const std::set<std::string> must_solve = {
-      "CVXQP1_S", "DUAL1", "DUAL2", "DUALC1", "HS118",    "HS21",     "HS268", "HS35",    "HS35MOD",
-      "HS51",     "HS52",  "HS53",  "HS76",   "PRIMALC1", "QPCBLEND", "TAME",  "ZECEVIC2"};
+  const std::set<std::string> must_solve = {"CVXQP1_S", "DUAL1", "DUAL2",   "DUALC1",   "HS118",
+                                            "HS21",     "HS268", "HS35",    "HS35MOD",  "HS51",
+                                            "HS52",     "HS53",  "HS76",    "PRIMALC1", "QPCBLEND",
+                                            "QSHARE2B", "TAME",  "ZECEVIC2"};
   PluginRegistry registry;
   int solved = 0;
   for (const conformance::MarosMeszarosCase& c : conformance::maros_meszaros_cases()) {

@@ -639,12 +639,19 @@ int DualActiveSet::most_violated(bool first_pass) noexcept {
     const int j = sep_list_[s];
     if (sep_row_[j] >= 0) row_value_[sep_row_[j]] += sep_coef_[j] * x_[j];
   }
-  // Score = violation - tolerance * (|b| + ||x||); the largest positive score enters.
+  // Score = violation - tolerance * (|b| + ||x||) - kDependence x_peak_; the largest positive
+  // score enters. The last term is the rounding floor: x is reached from points of size
+  // x_peak_ (the unconstrained minimiser, at the least), so its constraint values carry
+  // rounding of eps x_peak_ whatever |x| is now. Without it a point near 0 on a row through 0
+  // (b = 0) saw the rounding of a duplicated row as a violation, and the two copies swapped in
+  // and out of the active set until max_iterations (the regression input
+  // warm_max_iterations_on_a_duplicated_row).
   // Rows are scored as whole vectors (skipped and equality rows have infinite scan bounds);
   // an active row can only come out on top through rounding beyond the tolerance, and then
   // the rows are scanned again one by one, excluding active ones.
   const double xn = x_norm();
-  const double txn = tol * xn;
+  x_peak_ = std::max(x_peak_, xn);
+  const double txn = tol * xn + kDependence * x_peak_;
   int best_id = -1;
   double best = 0.0;
   if (m_ > 0) {
@@ -948,6 +955,13 @@ bool DualActiveSet::hot_start_solve(const Problem& p) noexcept {
     x_[j] = -p.g[j] / sep_h_[j];
   }
   for (int i = nd_; i < neff_; ++i) x_[wvar_[i]] = w[i] / sep_sqrt_[wvar_[i]];
+  // The rounding scale of this x: V u and y cancel to w, of size |y| each, and Leff^-T scales
+  // by about max 1 / Leff(i, i); the cold path's x_peak_ (|x| of the unconstrained minimiser)
+  // is of the same order.
+  double inv_pivot = 0.0;
+  for (int i = 0; i < nd_; ++i) inv_pivot = std::max(inv_pivot, inv_diag_[i]);
+  for (int i = nd_; i < neff_; ++i) inv_pivot = std::max(inv_pivot, 1.0 / sep_sqrt_[wvar_[i]]);
+  x_peak_ = y.norm() * inv_pivot;
 
   // Iterative refinement on the working set: u came from the normal equations G u = b + V'y,
   // whose rounding grows with cond(G) = cond(V)^2 (1e6 and more with the proximal H + eps I

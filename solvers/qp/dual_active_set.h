@@ -164,7 +164,9 @@ class DualActiveSet {
   std::vector<char> is_active_;  // 2m + 2n
   double ztn_ = 0.0;
   double d2norm_ = 0.0;  // |d2| of the last compute_directions() (implicit mode)
-  double x_peak_ = 0.0;  // largest |x| of this solve's forced additions: the rounding scale
+  // Largest |x| along this solve's path (its start, the forced additions, every scan): the
+  // scale of the rounding in x, so kDependence x_peak_ is the floor of a meaningful violation.
+  double x_peak_ = 0.0;
   bool dependent_ = false;
   bool implicit_ = false;       // J_ holds Q and L^-T is applied on the fly
   bool inverse_ready_ = false;  // scratch_ holds L^-1 for this solve

@@ -13,12 +13,13 @@
 // 1e-3), so the solvers see H / s^2, g / s and bounds times s; answers are compared in y.
 //
 // The oracle enumerates every active set of at most n linearly independent constraint sides,
-// solves each equality-constrained QP through its KKT system and keeps the feasible candidate
+// solves each equality-constrained QP by the null-space method and keeps the feasible candidate
 // of least objective: for a strictly convex QP that is the unique minimiser, and no candidate
 // means the problem is infeasible. Checked for the qp solver (default, without structure
 // exploitation, and with L^-T applied by triangular solves) and for lsi:
 //  - optimal: x finite, feasible to 1e-8 (unit-normalised rows), objective and x equal to the
-//    oracle's to 1e-6 relative; so must a warm re-solve of the same problem;
+//    oracle's to 1e-6 relative, beyond which only what y's own violation can buy (by duality)
+//    is excused; so must a warm re-solve of the same problem;
 //  - infeasible: the oracle finds no point even with every inequality tightened by 1e-6;
 //  - max_iterations, numerical_error, invalid_input: never from qp, on these small,
 //    well-conditioned, well-formed problems; accepted from lsi, the comparison, which is held
@@ -33,6 +34,8 @@
 #include <limits>
 #include <string>
 #include <vector>
+
+#include <Eigen/Eigenvalues>
 
 #include <vfkit/plugin_registry.h>
 #include <vfkit/problem.h>
@@ -237,18 +240,39 @@ void check(const char* name, const QpInstance& p, const vfkit::SolveInfo& info, 
       }
       CHECK(v <= 1e-8 * (1.0 + ynorm), "%s: optimal but infeasible by %g", name, v);
 
+      // The oracle's infeasibility is absolute (no point within 1e-6), the tolerance y is held
+      // to relative to |y|: a problem infeasible by less than 1e-8 |y| (nearly opposite rows
+      // with a direction free of every row: qp reached |y| = 2e16 on one infeasible by more
+      // than 1e-6, regressions/qp_solver/optimal_at_2e16_on_a_nearly_feasible_problem) is
+      // judged by the oracle loosened as much.
       if (!oracle.feasible) {
-        const Oracle loose = brute_force(p, -1e-6);
+        const double loosen = std::max(1e-6, 1e-8 * (1.0 + ynorm));
+        const Oracle loose = brute_force(p, -loosen);
         CHECK(loose.feasible,
-              "%s: optimal, but no point satisfies the constraints loosened by 1e-6", name);
+              "%s: optimal, but no point satisfies the constraints loosened by %g", name, loosen);
         return;
       }
+      // Within the tolerance above, y may violate a constraint and gain objective by it, by
+      // at most `excuse` (duality: f(y) >= f* - sum u_i viol_i(y)); strong convexity then
+      // bounds its distance: mu/2 |y - y*|^2 <= f(y) - f* + excuse, mu = lambda_min(H). At
+      // vertices of nearly opposite rows the multipliers reach 1e12 and a violation of 4e-5
+      // (within 1e-8 |y| at |y| = 2e6) moves lsi's objective by 1e-5 relative
+      // (regressions/qp_solver/lsi_within_tolerance_at_an_ill_conditioned_vertex).
       const double f = objective(p, y);
-      CHECK(std::abs(f - oracle.f) <= 1e-6 * (1.0 + std::abs(oracle.f)),
-            "%s: objective %.17g, the oracle's %.17g", name, f, oracle.f);
+      const double excuse = vfkit::fuzz::excused_gain(p, oracle, y);
+      const double f_tol = 1e-6 * (1.0 + std::abs(oracle.f));
+      CHECK(f - oracle.f <= f_tol && oracle.f - f <= f_tol + excuse,
+            "%s: objective %.17g, the oracle's %.17g (excused by violation: %g)", name, f,
+            oracle.f, excuse);
       const double dy = (y - oracle.y).lpNorm<Eigen::Infinity>();
-      CHECK(dy <= 1e-6 * (1.0 + oracle.y.lpNorm<Eigen::Infinity>()),
-            "%s: x differs from the oracle's by %g (in y units)", name, dy);
+      double dy_excused = 0.0;
+      if (excuse > 0.0) {
+        const double mu = Eigen::SelfAdjointEigenSolver<MatrixX>(p.H).eigenvalues()[0];
+        dy_excused = std::sqrt(2.0 * (std::max(0.0, f - oracle.f) + excuse) / mu);
+      }
+      CHECK(dy <= 1e-6 * (1.0 + oracle.y.lpNorm<Eigen::Infinity>()) + dy_excused,
+            "%s: x differs from the oracle's by %g (in y units; excused by violation: %g)",
+            name, dy, dy_excused);
       return;
     }
     case vfkit::SolverStatus::infeasible: {

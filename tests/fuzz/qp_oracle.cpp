@@ -4,7 +4,8 @@
 #include <cmath>
 #include <limits>
 
-#include <Eigen/LU>
+#include <Eigen/Cholesky>
+#include <Eigen/QR>
 
 namespace vfkit::fuzz {
 
@@ -59,8 +60,9 @@ Oracle brute_force(const QpInstance& p, double tighten) {
   }
   int active[8];  // item * 3 + side (1 lower, 2 upper)
   int k = 0;
-  SmallMatrix N, K;
-  SmallVector b, rhs, sol, y;
+  SmallMatrix N, Q, reduced;
+  SmallVector b, yp, w, y, u;
+  Eigen::ColPivHouseholderQR<SmallMatrix> qr(8, 8);
   const auto leaf = [&] {
     N.resize(k, n);
     b.resize(k);
@@ -68,22 +70,33 @@ Oracle brute_force(const QpInstance& p, double tighten) {
       const int it = active[a] / 3;
       const int side = active[a] % 3;
       const double t = lo[it] == hi[it] ? 0.0 : tighten * norms[it];
-      N.row(a) = normals.row(it);
-      b[a] = side == 1 ? lo[it] + t : hi[it] - t;
+      N.row(a) = normals.row(it) / norms[it];
+      b[a] = (side == 1 ? lo[it] + t : hi[it] - t) / norms[it];
     }
-    K.setZero(n + k, n + k);
-    K.topLeftCorner(n, n) = p.H;
-    K.topRightCorner(n, k) = N.transpose();
-    K.bottomLeftCorner(k, n) = N;
-    rhs.resize(n + k);
-    rhs.head(n) = -p.g;
-    rhs.tail(k) = b;
-    // With H positive definite, K is singular exactly when the active normals are dependent.
-    Eigen::FullPivLU<SmallMatrix> lu(K);
-    lu.setThreshold(1e-10);
-    if (!lu.isInvertible()) return;
-    sol = lu.solve(rhs);
-    y = sol.head(n);
+    // The null-space method, whose error is governed by the conditioning of the unit normals
+    // and of the reduced Hessian (the KKT matrix's also carries the multipliers' size: cond 1e10
+    // and objectives wrong in the 6th digit at vertices of nearly opposite rows). With
+    // N' P = Q R: y = yp + Z w, yp = Q1 R^-T P' b satisfies N y = b, Z = Q2 spans null(N),
+    // and w minimises the objective over that plane: (Z'HZ) w = -Z'(g + H yp).
+    yp.setZero(n);
+    Q = SmallMatrix::Identity(n, n);
+    if (k > 0) {
+      qr.compute(N.transpose());
+      qr.setThreshold(1e-10);
+      if (qr.rank() < k) return;  // dependent normals
+      Q = qr.householderQ();
+      w = qr.colsPermutation().transpose() * b;
+      qr.matrixR().topLeftCorner(k, k).triangularView<Eigen::Upper>().transpose().solveInPlace(w);
+      yp = Q.leftCols(k) * w;
+    }
+    y = yp;
+    if (k < n) {
+      const auto Z = Q.rightCols(n - k);
+      reduced = Z.transpose() * p.H * Z;
+      w = -(Z.transpose() * (p.g + p.H * yp));
+      w = reduced.ldlt().solve(w);
+      y += Z * w;
+    }
     if (!y.allFinite()) return;
     if (violation(p, y, tighten) > 1e-9 * (1.0 + y.lpNorm<Eigen::Infinity>())) return;
     const double f = objective(p, y);
@@ -91,6 +104,14 @@ Oracle brute_force(const QpInstance& p, double tighten) {
       best.feasible = true;
       best.f = f;
       best.y = y;
+      // The multipliers of the unit normals: N'u = Hy + g, u = P R^-1 Q1' (Hy + g).
+      best.u.setZero(items);
+      if (k > 0) {
+        w = Q.leftCols(k).transpose() * (p.H * y + p.g);
+        qr.matrixR().topLeftCorner(k, k).triangularView<Eigen::Upper>().solveInPlace(w);
+        u = qr.colsPermutation() * w;
+        for (int a = 0; a < k; ++a) best.u[active[a] / 3] = std::abs(u[a]);
+      }
     }
   };
   const auto visit = [&](const auto& self, int it) -> void {
@@ -112,6 +133,21 @@ Oracle brute_force(const QpInstance& p, double tighten) {
   };
   visit(visit, 0);
   return best;
+}
+
+double excused_gain(const QpInstance& p, const Oracle& oracle,
+                    const Eigen::Ref<const VectorX>& y) {
+  double gain = 0.0;
+  auto add = [&](double multiplier, double value, double norm, double lo, double hi) {
+    if (multiplier == 0.0 || norm == 0.0) return;
+    const double below = std::isfinite(lo) ? (lo - value) / norm : 0.0;
+    const double above = std::isfinite(hi) ? (value - hi) / norm : 0.0;
+    gain += multiplier * std::max({0.0, below, above});
+  };
+  for (int i = 0; i < p.n; ++i) add(oracle.u[i], y[i], 1.0, p.lb[i], p.ub[i]);
+  for (int r = 0; r < p.m; ++r)
+    add(oracle.u[p.n + r], p.A.row(r).dot(y), p.A.row(r).norm(), p.lbA[r], p.ubA[r]);
+  return gain;
 }
 
 }  // namespace vfkit::fuzz

@@ -37,11 +37,21 @@ struct Oracle {
   bool feasible = false;  ///< a point satisfies every constraint (tightened by `tighten`)
   VectorX y;              ///< the minimiser, if feasible
   double f = 0.0;         ///< its objective
+  /// |multiplier| of each bound (0..n-1), then each row (n..n+m-1), for unit normals: the
+  /// objective's rate of change as that constraint is relaxed (0 if inactive).
+  VectorX u;
 };
 
+/// An upper bound on how far below the oracle's objective a point y may lie by violating the
+/// constraints: sum_i u_i viol_i(y) over the oracle's multipliers and y's unit-normalised
+/// violations. Lagrangian duality makes it exact for a convex QP: f(y) >= f* - sum u_i viol_i(y).
+/// So a solver answer feasible to its tolerance, not more, is not taken for a wrong one.
+double excused_gain(const QpInstance& p, const Oracle& oracle,
+                    const Eigen::Ref<const VectorX>& y);
+
 /// Enumerates every set of at most n constraint sides (each bound or row inactive, at its
-/// lower or at its upper side), solves the equality-constrained QP of each through its KKT
-/// system (skipped when singular: dependent normals), and keeps the candidate of least
+/// lower or at its upper side), solves the equality-constrained QP of each by the null-space
+/// method (skipped when the unit normals are dependent to 1e-10), and keeps the candidate of least
 /// objective that satisfies every constraint to 1e-9 (1 + |y|). For a strictly convex QP that
 /// is the unique minimiser (it minimises the QP restricted to a maximal independent subset of
 /// its active constraints); no candidate means the problem is infeasible. n <= 4, m <= 4.
