@@ -106,6 +106,7 @@ int small_cholesky(Eigen::Ref<MatrixX> A, double& pivot_value) noexcept {
 void DualActiveSet::configure(int n, int m) {
   n_ = n;
   m_ = m;
+  sides_ = ConstraintSides(m);
   dense_idx_.assign(n, 0);
   dense_pos_.assign(n, -1);
   sep_row_.assign(n, -1);
@@ -145,7 +146,7 @@ void DualActiveSet::configure(int n, int m) {
   wvar_.assign(n, 0);
   act_id_.assign(n, 0);
   act_eq_.assign(n, 0);
-  is_active_.assign(2 * m + 2 * n, 0);
+  is_active_.assign(sides_.count(n), 0);
   warm_ids_.assign(n, 0);
   warm_count_ = 0;
   prox_.resize(ProblemShape{.n_dq = n, .n_slack = 0, .m_linear = m, .m_nonlinear = 0});
@@ -362,27 +363,25 @@ void DualActiveSet::cold_start(const Problem& p) noexcept {
 }
 
 double DualActiveSet::value(int id) const noexcept {
-  const int m2 = 2 * m_;
-  if (id < m2) {
-    const int k = id >> 1;
+  if (sides_.is_row(id)) {
+    const int k = ConstraintSides::row(id);
     double v = 0.0;
     for (int i = 0; i < nd_; ++i) v += Ad_(k, i) * xd_[i];
     for (int j = row_sep_first_[k]; j >= 0; j = sep_next_[j]) v += sep_coef_[j] * x_[j];
-    return (id & 1) ? -v : v;
+    return ConstraintSides::upper(id) ? -v : v;
   }
-  const int j = (id - m2) >> 1;
+  const int j = sides_.variable(id);
   const double v = dense_pos_[j] >= 0 ? xd_[dense_pos_[j]] : x_[j];
-  return (id & 1) ? -v : v;
+  return ConstraintSides::upper(id) ? -v : v;
 }
 
 double DualActiveSet::rhs(int id) const noexcept {
-  const int m2 = 2 * m_;
-  if (id < m2) {
-    const int k = id >> 1;
-    return (id & 1) ? -ubn_[k] : lbn_[k];
+  if (sides_.is_row(id)) {
+    const int k = ConstraintSides::row(id);
+    return ConstraintSides::upper(id) ? -ubn_[k] : lbn_[k];
   }
-  const int j = (id - m2) >> 1;
-  return (id & 1) ? -problem_->ub[j] : problem_->lb[j];
+  const int j = sides_.variable(id);
+  return ConstraintSides::upper(id) ? -problem_->ub[j] : problem_->lb[j];
 }
 
 void DualActiveSet::activate(int j) noexcept {
@@ -400,19 +399,18 @@ void DualActiveSet::activate(int j) noexcept {
 }
 
 void DualActiveSet::compute_directions(int id) noexcept {
-  const int m2 = 2 * m_;
-  const bool upper = (id & 1) != 0;
+  const bool upper = ConstraintSides::upper(id);
   if (implicit_) {
     // d = Q' T' n with T' n = [L^-1 n_D; n_s / sqrt(h_s)].
-    if (id < m2) {
-      const int k = id >> 1;
+    if (sides_.is_row(id)) {
+      const int k = ConstraintSides::row(id);
       for (int j = row_sep_first_[k]; j >= 0; j = sep_next_[j]) activate(j);
       ak_.head(neff_).setZero();
       for (int i = 0; i < nd_; ++i) ak_[i] = Ad_(k, i);
       for (int j = row_sep_first_[k]; j >= 0; j = sep_next_[j])
         ak_[wmap_[j]] = sep_coef_[j] / sep_sqrt_[j];
     } else {
-      const int j = (id - m2) >> 1;
+      const int j = sides_.variable(id);
       if (dense_pos_[j] >= 0) {
         ak_.head(neff_).setZero();
         ak_[dense_pos_[j]] = 1.0;
@@ -426,8 +424,8 @@ void DualActiveSet::compute_directions(int id) noexcept {
       L_.topLeftCorner(nd_, nd_).triangularView<Eigen::Lower>().solveInPlace(ak_.head(nd_));
     if (upper) ak_.head(neff_) = -ak_.head(neff_);
     range_space_directions();
-  } else if (id < m2) {
-    const int k = id >> 1;
+  } else if (sides_.is_row(id)) {
+    const int k = ConstraintSides::row(id);
     for (int j = row_sep_first_[k]; j >= 0; j = sep_next_[j]) activate(j);
     auto d = d_.head(neff_);
     if (nd_ > 0) {
@@ -442,7 +440,7 @@ void DualActiveSet::compute_directions(int id) noexcept {
       d += sep_coef_[j] * J_.row(wmap_[j]).head(neff_).transpose();
     if (upper) d = -d;
   } else {
-    const int j = (id - m2) >> 1;
+    const int j = sides_.variable(id);
     int w = dense_pos_[j];
     if (w < 0) {
       activate(j);
@@ -508,18 +506,17 @@ void DualActiveSet::range_space_directions() noexcept {
 }
 
 double DualActiveSet::normal_dot_z(int id) const noexcept {
-  const int m2 = 2 * m_;
   double v;
-  if (id < m2) {
-    const int k = id >> 1;
+  if (sides_.is_row(id)) {
+    const int k = ConstraintSides::row(id);
     v = 0.0;
     for (int i = 0; i < nd_; ++i) v += Ad_(k, i) * z_[i];
     for (int j = row_sep_first_[k]; j >= 0; j = sep_next_[j]) v += sep_coef_[j] * z_[wmap_[j]];
   } else {
-    const int j = (id - m2) >> 1;
+    const int j = sides_.variable(id);
     v = z_[dense_pos_[j] >= 0 ? dense_pos_[j] : wmap_[j]];
   }
-  return (id & 1) ? -v : v;
+  return ConstraintSides::upper(id) ? -v : v;
 }
 
 void DualActiveSet::step_primal(double t) noexcept {
@@ -624,7 +621,6 @@ DualActiveSet::Outcome DualActiveSet::force_add(int id, bool equality) noexcept 
 // first pass of a solve the separable variables outside the working space are checked too:
 // they sit at their own minimisers -g_j / h_j and never move while outside.
 int DualActiveSet::most_violated(bool first_pass) noexcept {
-  const int m2 = 2 * m_;
   const double tol = opt_.tolerance;
   const Problem& p = *problem_;
   // Most violated constraint, in normalised units.
@@ -674,7 +670,8 @@ int DualActiveSet::most_violated(bool first_pass) noexcept {
     }
     mlo -= txn;
     mhi -= txn;
-    const int id = mlo >= mhi ? 2 * klo : 2 * khi + 1;
+    const int id =
+        mlo >= mhi ? ConstraintSides::row_side(klo, false) : ConstraintSides::row_side(khi, true);
     const double score = std::max(mlo, mhi);
     if (score > 0.0 && !is_active_[id]) {
       best = score;
@@ -683,13 +680,13 @@ int DualActiveSet::most_violated(bool first_pass) noexcept {
       for (int k = 0; k < m_; ++k) {
         const double slo = (lbs[k] - rv[k]) - tls[k] - txn;
         const double shi = (rv[k] - ubs[k]) - tus[k] - txn;
-        if (slo > best && !is_active_[2 * k]) {
+        if (slo > best && !is_active_[ConstraintSides::row_side(k, false)]) {
           best = slo;
-          best_id = 2 * k;
+          best_id = ConstraintSides::row_side(k, false);
         }
-        if (shi > best && !is_active_[2 * k + 1]) {
+        if (shi > best && !is_active_[ConstraintSides::row_side(k, true)]) {
           best = shi;
-          best_id = 2 * k + 1;
+          best_id = ConstraintSides::row_side(k, true);
         }
       }
     }
@@ -699,15 +696,15 @@ int DualActiveSet::most_violated(bool first_pass) noexcept {
   auto check_bound = [&](int j, double v) {
     if (bound_kind_[j] != kNormal) return;
     const double lo = p.lb[j], hi = p.ub[j];
-    const int id = m2 + 2 * j;
+    const int lower_id = sides_.bound_side(j, false), upper_id = sides_.bound_side(j, true);
     const double slo = (lo - v) - tol * std::abs(lo) - txn;
     const double shi = (v - hi) - tol * std::abs(hi) - txn;
-    if (slo > best && !is_active_[id]) {
+    if (slo > best && !is_active_[lower_id]) {
       best = slo;
-      best_id = id;
-    } else if (shi > best && !is_active_[id + 1]) {
+      best_id = lower_id;
+    } else if (shi > best && !is_active_[upper_id]) {
       best = shi;
-      best_id = id + 1;
+      best_id = upper_id;
     }
   };
   for (int i = 0; i < nd_; ++i) check_bound(dense_idx_[i], xd_[i]);
@@ -780,15 +777,14 @@ DualActiveSet::Outcome DualActiveSet::iterate() noexcept {
 // Cholesky factor of H restricted to the working space. The constraint's separable variables
 // must be in the working space already. Returns false for a zero normal.
 bool DualActiveSet::working_normal(int id, Eigen::Ref<VectorX> v) noexcept {
-  const int m2 = 2 * m_;
   v.head(neff_).setZero();
-  if (id < m2) {
-    const int k = id >> 1;
+  if (sides_.is_row(id)) {
+    const int k = ConstraintSides::row(id);
     for (int i = 0; i < nd_; ++i) v[i] = Ad_(k, i);
     for (int j = row_sep_first_[k]; j >= 0; j = sep_next_[j])
       v[wmap_[j]] = sep_coef_[j] / sep_sqrt_[j];
   } else {
-    const int j = (id - m2) >> 1;
+    const int j = sides_.variable(id);
     if (dense_pos_[j] >= 0) {
       v[dense_pos_[j]] = 1.0;
     } else {
@@ -803,7 +799,7 @@ bool DualActiveSet::working_normal(int id, Eigen::Ref<VectorX> v) noexcept {
   }
   // The separable coordinates were scaled by 1 / sqrt(h_j) above: only the constraint's own
   // are non-zero.
-  if (id & 1) v.head(neff_) = -v.head(neff_);
+  if (ConstraintSides::upper(id)) v.head(neff_) = -v.head(neff_);
   return v.head(neff_).squaredNorm() > 0.0;
 }
 
@@ -811,14 +807,15 @@ bool DualActiveSet::working_normal(int id, Eigen::Ref<VectorX> v) noexcept {
 // it is still an inequality with a finite side (equalities are added anyway, skipped rows
 // and infinite sides never).
 bool DualActiveSet::warm_admissible(int id) const noexcept {
-  const int m2 = 2 * m_;
-  if (id < m2) {
-    const int k = id >> 1;
-    return row_kind_[k] == kNormal && ((id & 1) ? ubn_[k] < kInf : lbn_[k] > -kInf);
+  if (sides_.is_row(id)) {
+    const int k = ConstraintSides::row(id);
+    return row_kind_[k] == kNormal &&
+           (ConstraintSides::upper(id) ? ubn_[k] < kInf : lbn_[k] > -kInf);
   }
-  const int j = (id - m2) >> 1;
+  const int j = sides_.variable(id);
   return bound_kind_[j] == kNormal &&
-         ((id & 1) ? is_upper_finite(problem_->ub[j]) : is_lower_finite(problem_->lb[j]));
+         (ConstraintSides::upper(id) ? is_upper_finite(problem_->ub[j])
+                                     : is_lower_finite(problem_->lb[j]));
 }
 
 // Hot start: takes the previous optimal active set W (and every equality) as it stands and
@@ -838,7 +835,6 @@ bool DualActiveSet::hot_start(const Problem& p) noexcept {
 // factorisation and the constraints only, not on g: the proximal path re-solves with them.
 bool DualActiveSet::hot_start_build(const Problem& p) noexcept {
   (void)p;
-  const int m2 = 2 * m_;
   clear_working_set();
   for (int w = 0; w < nd_; ++w) wvar_[w] = dense_idx_[w];
   // The working set: equalities first (as the cold path adds them), then W, deduplicated and
@@ -848,15 +844,15 @@ bool DualActiveSet::hot_start_build(const Problem& p) noexcept {
   auto admit = [&](int id, bool equality) {
     if (is_active_[id]) return true;
     if (q_ >= n_) return false;
-    if (id < m2) {
-      for (int j = row_sep_first_[id >> 1]; j >= 0; j = sep_next_[j]) {
+    if (sides_.is_row(id)) {
+      for (int j = row_sep_first_[ConstraintSides::row(id)]; j >= 0; j = sep_next_[j]) {
         if (wmap_[j] < 0) {
           wmap_[j] = neff_;
           wvar_[neff_++] = j;
         }
       }
     } else {
-      const int j = (id - m2) >> 1;
+      const int j = sides_.variable(id);
       if (dense_pos_[j] < 0 && wmap_[j] < 0) {
         wmap_[j] = neff_;
         wvar_[neff_++] = j;
@@ -869,9 +865,10 @@ bool DualActiveSet::hot_start_build(const Problem& p) noexcept {
     return true;
   };
   for (int k = 0; k < m_; ++k)
-    if (row_kind_[k] == kEquality && !admit(2 * k, true)) return false;
+    if (row_kind_[k] == kEquality && !admit(ConstraintSides::row_side(k, false), true))
+      return false;
   for (int j = 0; j < n_; ++j)
-    if (bound_kind_[j] == kEquality && !admit(m2 + 2 * j, true)) return false;
+    if (bound_kind_[j] == kEquality && !admit(sides_.bound_side(j, false), true)) return false;
   for (int w = 0; w < warm_count_; ++w) {
     if (warm_admissible(warm_ids_[w]) && !admit(warm_ids_[w], false)) return false;
   }
@@ -1022,15 +1019,14 @@ double DualActiveSet::stationarity(const Problem& p, const Eigen::Ref<const Vect
     grad.noalias() = p.H * x;
   }
   grad += p.g;
-  const int m2 = 2 * m_;
   for (int i = 0; i < q_; ++i) {
     const int id = act_id_[i];
-    const double sign = (id & 1) ? -1.0 : 1.0;
-    if (id < m2) {
-      const int k = id >> 1;
+    const double sign = ConstraintSides::sign(id);
+    if (sides_.is_row(id)) {
+      const int k = ConstraintSides::row(id);
       grad -= (sign * u_[i] * row_scale_[k]) * p.A.row(k).transpose();
     } else {
-      grad[(id - m2) >> 1] -= sign * u_[i];
+      grad[sides_.variable(id)] -= sign * u_[i];
     }
   }
   return grad.lpNorm<Eigen::Infinity>();
@@ -1040,7 +1036,6 @@ double DualActiveSet::stationarity(const Problem& p, const Eigen::Ref<const Vect
 // start, then the cold start, with a proof of infeasibility from a warm start re-checked cold.
 // `warm` allows the previous active set (warm_ids_) to be used.
 DualActiveSet::Outcome DualActiveSet::active_set(const Problem& p, bool warm) noexcept {
-  const int m2 = 2 * m_;
   hot_used_ = false;
   warm_used_ = false;
   if (warm && warm_count_ > 0) {
@@ -1058,12 +1053,12 @@ DualActiveSet::Outcome DualActiveSet::active_set(const Problem& p, bool warm) no
   auto add_equalities = [&]() -> Outcome {
     for (int k = 0; k < m_; ++k) {
       if (row_kind_[k] != kEquality) continue;
-      const Outcome o = force_add(2 * k, true);
+      const Outcome o = force_add(ConstraintSides::row_side(k, false), true);
       if (o != Outcome::ok) return o;
     }
     for (int j = 0; j < n_; ++j) {
       if (bound_kind_[j] != kEquality) continue;
-      const Outcome o = force_add(m2 + 2 * j, true);
+      const Outcome o = force_add(sides_.bound_side(j, false), true);
       if (o != Outcome::ok) return o;
     }
     return Outcome::ok;

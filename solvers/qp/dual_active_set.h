@@ -30,6 +30,29 @@
 
 namespace vfkit::qp {
 
+/// The numbering of constraint sides in the working set: row k's lower side is 2k, its upper
+/// side 2k + 1; the bound of variable j follows the rows, 2m + 2j (lower) and 2m + 2j + 1
+/// (upper). An upper side's normal is the negated row or unit vector, so every side reads
+/// n'x >= b. One int per side, so is_active_ and the working set index arrays directly.
+class ConstraintSides {
+ public:
+  explicit ConstraintSides(int m = 0) noexcept : first_bound_(2 * m) {}
+  int count(int n) const noexcept { return first_bound_ + 2 * n; }
+  bool is_row(int id) const noexcept { return id < first_bound_; }
+  static int row(int id) noexcept { return id >> 1; }
+  int variable(int id) const noexcept { return (id - first_bound_) >> 1; }
+  static bool upper(int id) noexcept { return (id & 1) != 0; }
+  /// +1 for a lower side, -1 for an upper side (its normal is the negated row).
+  static double sign(int id) noexcept { return upper(id) ? -1.0 : 1.0; }
+  static int row_side(int k, bool upper) noexcept { return 2 * k + (upper ? 1 : 0); }
+  int bound_side(int j, bool upper) const noexcept {
+    return first_bound_ + 2 * j + (upper ? 1 : 0);
+  }
+
+ private:
+  int first_bound_;
+};
+
 struct DualActiveSetOptions {
   int max_iterations = 1000;      ///< active-set changes (additions + removals) per solve
   double tolerance = 1e-12;       ///< relative feasibility tolerance of a normalised constraint
@@ -159,6 +182,7 @@ class DualActiveSet {
   std::vector<int> wmap_;  // n: working coordinate of a separable variable (-1: not in)
   std::vector<int> wvar_;  // n: original variable of a working coordinate
   int q_ = 0;
+  ConstraintSides sides_;  // decodes the ids in act_id_, warm_ids_ and is_active_
   std::vector<int> act_id_;
   std::vector<char> act_eq_;
   std::vector<char> is_active_;  // 2m + 2n
