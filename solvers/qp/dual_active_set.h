@@ -26,6 +26,7 @@
 
 #include <vector>
 
+#include "vfkit/params.h"
 #include "vfkit/solver.h"
 
 namespace vfkit::qp {
@@ -53,6 +54,7 @@ class ConstraintSides {
   int first_bound_;
 };
 
+/// The options of a solve, which are also the `qp` plugin's parameters (describe()).
 struct DualActiveSetOptions {
   int max_iterations = 1000;      ///< active-set changes (additions + removals) per solve
   double tolerance = 1e-12;       ///< relative feasibility tolerance of a normalised constraint
@@ -63,6 +65,43 @@ struct DualActiveSetOptions {
   int explicit_inverse_max = 48;
   /// Most proximal-point outer iterations of one solve with a semidefinite H.
   int max_proximal_iterations = 1000;
+
+  static void describe(ParamSchema<DualActiveSetOptions>& s) {
+    s.add("max_iterations", &DualActiveSetOptions::max_iterations,
+          {.unit = "1",
+           .description = "most active-set changes (additions and removals) in one solve; "
+                          "reaching it returns max_iterations",
+           .min = 1,
+           .max = 1e7});
+    s.add("tolerance", &DualActiveSetOptions::tolerance,
+          {.unit = "1",
+           .description = "relative feasibility tolerance: a unit-normalised constraint counts "
+                          "as violated when it is off by more than tolerance * (|b| + ||x||) "
+                          "(plus the rounding floor 1e3 eps of the largest ||x|| on the "
+                          "solve's path)",
+           .min = 1e-15,
+           .max = 1e-3});
+    s.add("warm_start", &DualActiveSetOptions::warm_start,
+          {.description = "start each solve from the previous optimal active set (falls back "
+                          "to a cold start when that set is no longer dual feasible)"});
+    s.add("exploit_structure", &DualActiveSetOptions::exploit_structure,
+          {.description = "keep separable variables (slacks: one row, diagonal H) out of the "
+                          "factorisation; false treats every variable as dense"});
+    s.add("explicit_inverse_max", &DualActiveSetOptions::explicit_inverse_max,
+          {.unit = "1",
+           .description = "largest dense block (variables) for which J = L^-T is formed "
+                          "explicitly; larger blocks keep J = L^-T Q as Q and apply L^-T by "
+                          "triangular solves, saving the n^3/3 flops of the inverse",
+           .min = 0,
+           .max = 1e6});
+    s.add("max_proximal_iterations", &DualActiveSetOptions::max_proximal_iterations,
+          {.unit = "1",
+           .description = "most proximal-point outer iterations of one solve when H is only "
+                          "positive semidefinite (each a strictly convex solve on H + eps I, "
+                          "eps = 1e-6 max H_ii); reaching it returns max_iterations",
+           .min = 1,
+           .max = 1e7});
+  }
 };
 
 class DualActiveSet {
