@@ -8,7 +8,7 @@ else()
   set(vfkit_sqp_nlopt NLopt::nlopt_cxx)
 endif()
 
-vfkit_add_plugin(sqp KIND solver SOURCES sqp.cpp LINK ${vfkit_sqp_nlopt}
+vfkit_add_plugin(sqp KIND solver SOURCES sqp.cpp answer_check.cpp LINK ${vfkit_sqp_nlopt}
                  TEST sqp_test.cpp TEST_LINK vfkit_conformance vfkit_test_support)
 # The end-to-end tests drive a controller with these plugins, and cross-check against ipopt.
 if(TARGET sqp_test)
