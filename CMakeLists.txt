@@ -69,8 +69,10 @@ endif()
 include(core/cmake/vfkit_add_plugin.cmake)
 
 add_subdirectory(core)
-# vfkit::client, the robot side of `vfkit serve` (tools/client).
+# vfkit::client, the robot side of `vfkit serve` (tools/client); vfkit::sim, the simulation
+# harness of `vfkit run` (tools/sim).
 add_subdirectory(tools/client)
+add_subdirectory(tools/sim)
 
 # Every folder under plugins/, solvers/ and robots/ with a CMakeLists.txt is one plugin.
 foreach(kind_dir plugins solvers robots)

@@ -54,7 +54,7 @@ target_include_directories(true_kinematics_property_test PRIVATE ${orocos_kdl_IN
 set_tests_properties(true_kinematics_property_test PROPERTIES LABELS "core;property")
 vfkit_core_test(numerical_robustness_test
   DEPENDS planar_nlink steady_hand stay_on_point follow_input qp lsi sqp)
-vfkit_core_test(regularization_test
+vfkit_core_test(regularization_test LINK vfkit::sim
   DEPENDS planar_nlink steady_hand urdf stay_on_point stay_above_plane follow_input follow_curve
           port maintain_direction move_along_line rotate_around_line qp lsi)
 vfkit_core_test(hostile_files_test
@@ -72,7 +72,7 @@ vfkit_core_test(fixture_pose_test LINK vfkit_test_support
 # vfkit serve: the protocol, the failure policy, the link over loopback (label `serve`).
 vfkit_core_test(protocol_test LINK vfkit_test_support)
 vfkit_core_test(serve_session_test LINK vfkit_test_support DEPENDS planar_nlink stay_on_point follow_input qp)
-vfkit_core_test(serve_test LINK vfkit::client vfkit_test_support
+vfkit_core_test(serve_test LINK vfkit::client vfkit::sim vfkit_test_support
   DEPENDS vfkit steady_hand follow_curve port follow_input qp)
 set_tests_properties(protocol_test serve_session_test serve_test PROPERTIES LABELS "serve")
 add_test(NAME serve_python_test
@@ -81,7 +81,7 @@ add_test(NAME serve_python_test
 set_tests_properties(serve_python_test PROPERTIES LABELS "serve" TIMEOUT 120)
 
 # Soak: over 10^6 cycles of the port-and-path scenario (label `long`).
-vfkit_core_test(soak_test LINK vfkit_test_support DEPENDS steady_hand follow_curve port follow_input qp)
+vfkit_core_test(soak_test LINK vfkit::sim vfkit_test_support DEPENDS steady_hand follow_curve port follow_input qp)
 target_include_directories(soak_test PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 set_tests_properties(soak_test PROPERTIES LABELS "core;long" TIMEOUT 1200)
 
@@ -130,7 +130,7 @@ set_tests_properties(sdk_test PROPERTIES LABELS "sdk" TIMEOUT 600 RUN_SERIAL TRU
 
 
 # ---- experiments (`vfkit run`): the paper's findings on closed-loop traces -------------------
-vfkit_core_test(run_test LINK vfkit_test_support
+vfkit_core_test(run_test LINK vfkit::sim vfkit_test_support
   DEPENDS vfkit steady_hand planar_nlink follow_curve port follow_input stay_on_point qp sqp)
 set_tests_properties(run_test PROPERTIES LABELS "experiment")
 # `vfkit run --plot` and `vfkit plot` on a fixture file with frame and fixture names of its own:

@@ -1,6 +1,6 @@
 file(GLOB VFKIT_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/vfkit/*.cpp")
 add_executable(vfkit ${VFKIT_CLI_SOURCES})
-target_link_libraries(vfkit PRIVATE vfkit::core vfkit::client spdlog::spdlog)
+target_link_libraries(vfkit PRIVATE vfkit::core vfkit::sim vfkit::client spdlog::spdlog)
 # The interpreter `vfkit plot` and `vfkit bench --plot` start: Debian's, whose matplotlib
 # tools/install_deps.sh installs, whatever python3 comes first on PATH.
 set(VFKIT_PLOT_PYTHON "/usr/bin/python3" CACHE FILEPATH

@@ -49,6 +49,9 @@ foreach(target IN LISTS vfkit_fuzz_targets)
     add_executable(${exe} fuzz_${target}.cpp ${vfkit_fuzz_sources_${target}} replay_main.cpp)
   endif()
   target_link_libraries(${exe} PRIVATE vfkit::core)
+  if(target STREQUAL "assembly")
+    target_link_libraries(${exe} PRIVATE vfkit::sim)  # its scenario check
+  endif()
   add_dependencies(${exe} ${vfkit_fuzz_plugins_${target}})
   if(NOT VFKIT_FUZZ)
     add_test(NAME ${exe}_replay

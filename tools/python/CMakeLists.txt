@@ -7,7 +7,7 @@ set(VFKIT_PYTHON_INSTALL_DIR "${CMAKE_INSTALL_LIBDIR}/python3/dist-packages"
 file(RELATIVE_PATH python_to_lib "/p/${VFKIT_PYTHON_INSTALL_DIR}" "/p/${CMAKE_INSTALL_LIBDIR}")
 
 pybind11_add_module(vfkit_python MODULE vfkit_python.cpp)
-target_link_libraries(vfkit_python PRIVATE vfkit::core)
+target_link_libraries(vfkit_python PRIVATE vfkit::core vfkit::sim)
 target_compile_definitions(vfkit_python PRIVATE VFKIT_VERSION="${PROJECT_VERSION}")
 set_target_properties(vfkit_python PROPERTIES
   OUTPUT_NAME vfkit
