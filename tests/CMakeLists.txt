@@ -28,6 +28,7 @@ vfkit_core_test(assembly_test)
 vfkit_core_test(polytope_test)
 vfkit_core_test(fixture_layout_test)
 vfkit_core_test(qp_dump_test)
+vfkit_core_test(statistics_test LINK vfkit::sim)
 vfkit_core_test(plugin_registry_test LINK ${CMAKE_DL_LIBS}
   DEPENDS lifetime_probe duplicate_a duplicate_b test_wrong_abi test_no_descriptor
           test_malformed_descriptor test_not_a_plugin test_unresolved_symbol

@@ -20,6 +20,7 @@
 #include <vfkit/plugin.h>
 #include <vfkit/plugin_registry.h>
 #include <vfkit/runner.h>
+#include <vfkit/statistics.h>
 
 namespace py = pybind11;
 
@@ -269,9 +270,7 @@ py::dict benchmark(PyController& self, const std::optional<std::vector<std::stri
     }
     std::vector<double> sorted = times;
     std::sort(sorted.begin(), sorted.end());
-    auto quantile = [&](double p) {
-      return sorted[static_cast<std::size_t>(p * static_cast<double>(sorted.size() - 1))];
-    };
+    auto quantile = [&](double p) { return quantile_of_sorted(sorted, p); };
     double sum = 0.0;
     for (double v : times) sum += v;
     entry["status"] = to_string(info.status);

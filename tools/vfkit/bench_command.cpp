@@ -13,6 +13,7 @@
 #include <vfkit/controller.h>
 #include <vfkit/qp_dump.h>
 #include <vfkit/runner.h>
+#include <vfkit/statistics.h>
 
 #include "cli.h"
 
@@ -31,13 +32,11 @@ struct Row {
   double objective_gap = 0;  // worst relative distance to the reference objective of the cycle
 };
 
+// The p-quantile of v (vfkit/statistics.h); 0 for no samples (the JSON report's convention).
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
-  const double index = p * static_cast<double>(v.size() - 1);
-  const std::size_t lo = static_cast<std::size_t>(std::floor(index));
-  const std::size_t hi = std::min(v.size() - 1, lo + 1);
-  return v[lo] + (v[hi] - v[lo]) * (index - static_cast<double>(lo));
+  return quantile_of_sorted(v, p);
 }
 
 std::vector<std::string> split(const std::string& text) {

@@ -16,6 +16,7 @@
 #include <vfkit/client.h>
 #include <vfkit/runner.h>
 #include <vfkit/server.h>
+#include <vfkit/statistics.h>
 
 #include "cli.h"
 
@@ -98,12 +99,7 @@ int bench(Controller& controller, Server& server, double seconds, bool realtime,
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
   }
   std::sort(rtt_us.begin(), rtt_us.end());
-  const auto quantile = [&](double p) {
-    if (rtt_us.empty()) return std::nan("");
-    const std::size_t i =
-        std::min(rtt_us.size() - 1, static_cast<std::size_t>(std::ceil(p * rtt_us.size())) - 1);
-    return rtt_us[i];
-  };
+  const auto quantile = [&](double p) { return quantile_of_sorted(rtt_us, p); };
   std::printf("cycles %ld, period %.3f ms, duration %.1f s\n", cycles, a.period * 1e3, seconds);
   std::printf("round trip (us): median %.1f, p99 %.1f, p99.9 %.1f, max %.1f\n", quantile(0.5),
               quantile(0.99), quantile(0.999), rtt_us.empty() ? std::nan("") : rtt_us.back());

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "vfkit/fixture_errors.h"
+#include "vfkit/statistics.h"
 
 namespace vfkit {
 
@@ -652,12 +653,7 @@ RunSummary Runner::summary() const {
   }
   if (!times.empty()) {
     std::sort(times.begin(), times.end());
-    auto quantile = [&](double p) {
-      const double pos = p * static_cast<double>(times.size() - 1);
-      const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
-      const std::size_t hi = std::min(times.size() - 1, lo + 1);
-      return times[lo] + (pos - static_cast<double>(lo)) * (times[hi] - times[lo]);
-    };
+    auto quantile = [&](double p) { return quantile_of_sorted(times, p); };
     r.solve_time_median_us = quantile(0.5);
     r.solve_time_p99_us = quantile(0.99);
     r.solve_time_max_us = times.back();
