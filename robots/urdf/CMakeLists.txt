@@ -14,12 +14,3 @@ if(TARGET urdf_test)
   # One test checks the Panda's DH table (dh_chain) against its URDF.
   add_dependencies(urdf_test dh_chain)
 endif()
-
-# FK + one Jacobian of 7-DoF chains (Panda URDF, steady_hand, dh_chain), through the plugins.
-if(VFKIT_BUILD_BENCHMARKS)
-  find_package(benchmark REQUIRED)
-  add_executable(robot_bench ${PROJECT_SOURCE_DIR}/tests/bench/robot_bench.cpp)
-  target_link_libraries(robot_bench PRIVATE vfkit::core benchmark::benchmark)
-  target_compile_definitions(robot_bench PRIVATE VFKIT_URDF_MODELS_DIR="${VFKIT_URDF_MODELS_DIR}")
-  add_dependencies(robot_bench urdf steady_hand dh_chain)
-endif()

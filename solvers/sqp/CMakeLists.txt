@@ -14,14 +14,3 @@ vfkit_add_plugin(sqp KIND solver SOURCES sqp.cpp answer_check.cpp LINK ${vfkit_s
 if(TARGET sqp_test)
   add_dependencies(sqp_test ipopt planar_nlink stay_on_point follow_input)
 endif()
-
-# Microbenchmarks of the nonlinear-form solvers (sqp and ipopt, loaded as plugins).
-if(VFKIT_BUILD_BENCHMARKS)
-  find_package(benchmark REQUIRED)
-  add_executable(nlp_bench ${PROJECT_SOURCE_DIR}/tests/bench/nlp_bench.cpp)
-  target_link_libraries(nlp_bench PRIVATE vfkit_conformance benchmark::benchmark)
-  add_dependencies(nlp_bench sqp)
-  if(TARGET ipopt)
-    add_dependencies(nlp_bench ipopt)
-  endif()
-endif()
