@@ -12,7 +12,7 @@ add_dependencies(cycle_bench qp sqp steady_hand follow_curve follow_input port)
 
 # qp (and lsi) on the control loop's problems, the Maros-Meszaros set and the peers' dumps.
 add_executable(qp_bench qp_bench.cpp)
-target_link_libraries(qp_bench PRIVATE vfkit_conformance benchmark::benchmark)
+target_link_libraries(qp_bench PRIVATE vfkit_conformance vfkit::sim benchmark::benchmark)
 add_dependencies(qp_bench qp)
 if(TARGET lsi)
   add_dependencies(qp_bench lsi)
@@ -20,7 +20,7 @@ endif()
 
 # The nonlinear-form solvers (sqp and ipopt).
 add_executable(nlp_bench nlp_bench.cpp)
-target_link_libraries(nlp_bench PRIVATE vfkit_conformance benchmark::benchmark)
+target_link_libraries(nlp_bench PRIVATE vfkit_conformance vfkit::sim benchmark::benchmark)
 add_dependencies(nlp_bench sqp)
 if(TARGET ipopt)
   add_dependencies(nlp_bench ipopt)

@@ -36,6 +36,7 @@
 #include "vfkit/controller.h"
 #include "vfkit/plugin_registry.h"
 #include "vfkit/runner.h"
+#include "vfkit/statistics.h"
 
 namespace {
 
@@ -54,7 +55,7 @@ double thread_cpu_us() {
 
 double percentile(std::vector<double>& v, double p) {
   std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))];
+  return quantile_of_sorted(v, p);
 }
 
 // `hyperplanes` > 0 overrides every linear constraint's N; `solver` replaces the fixture's.

@@ -21,6 +21,7 @@
 
 #include "qp_problems.h"
 #include "vfkit/plugin_registry.h"
+#include "vfkit/statistics.h"
 
 namespace vfkit {
 namespace {
@@ -148,7 +149,7 @@ struct Counters {
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
+  return quantile_of_sorted(v, q);
 }
 
 void run_sequence(benchmark::State& state, const char* name, const Json& params, bool soft,

@@ -28,6 +28,7 @@
 #include "qp_problems.h"
 #include "vfkit/plugin_registry.h"
 #include "vfkit/qp_dump.h"
+#include "vfkit/statistics.h"
 
 namespace {
 
@@ -77,8 +78,8 @@ void run(benchmark::State& state, const std::vector<Problem>& problems, const Js
   }
   std::sort(times.begin(), times.end());
   const double count = static_cast<double>(times.size());
-  state.counters["median_us"] = times[times.size() / 2];
-  state.counters["p99_us"] = times[static_cast<std::size_t>(0.99 * (count - 1))];
+  state.counters["median_us"] = quantile_of_sorted(times, 0.5);
+  state.counters["p99_us"] = quantile_of_sorted(times, 0.99);
   state.counters["iterations"] = static_cast<double>(iterations) / count;
   state.counters["failures"] = static_cast<double>(failures);
 }

@@ -1,7 +1,7 @@
 #pragma once
 /// @file statistics.h
 /// The one quantile of vfkit's reports (`vfkit run`, `vfkit bench`, `vfkit serve --bench`, the
-/// Python module's benchmark): linear interpolation between order statistics, Hyndman and
+/// Python module's benchmark, the Google Benchmark programs): linear interpolation between order statistics, Hyndman and
 /// Fan's type 7 (numpy's and R's default), so every tool reports the same median of the same
 /// samples.
 
