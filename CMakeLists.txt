@@ -67,6 +67,9 @@ if(VFKIT_BUILD_TESTS)
 endif()
 
 include(core/cmake/vfkit_add_plugin.cmake)
+# vfkit::testing, the checks plugin tests share (tests/testing.cmake), before the plugins.
+include(GNUInstallDirs)
+include(tests/testing.cmake)
 
 add_subdirectory(core)
 # vfkit::client, the robot side of `vfkit serve` (tools/client); vfkit::sim, the simulation

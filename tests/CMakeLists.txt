@@ -1,6 +1,8 @@
-add_library(vfkit_test_support STATIC support/allocation_counter.cpp)
-target_include_directories(vfkit_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
-target_link_libraries(vfkit_test_support PUBLIC ${CMAKE_DL_LIBS})
+# vfkit_test_support adds, to vfkit::testing (tests/testing.cmake), the helpers of this tree's
+# own tests (built_controller.h, kdl_chain.h), which are not installed.
+add_library(vfkit_test_support INTERFACE)
+target_include_directories(vfkit_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(vfkit_test_support INTERFACE vfkit::testing)
 
 add_subdirectory(plugins)
 add_subdirectory(fuzz)

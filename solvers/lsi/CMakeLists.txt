@@ -1,9 +1,7 @@
-include(${PROJECT_SOURCE_DIR}/tests/conformance/conformance.cmake)
-
 vfkit_add_plugin(lsi KIND solver
   SOURCES lsi.cpp
   TEST lsi_test.cpp
-  TEST_LINK vfkit_conformance vfkit_test_support)
+  TEST_LINK vfkit_test_support)
 # The self-check test asks qp for a second opinion.
 if(TARGET lsi_test)
   add_dependencies(lsi_test qp)

@@ -1,6 +1,4 @@
-include(${PROJECT_SOURCE_DIR}/tests/conformance/conformance.cmake)
-
 vfkit_add_plugin(qp KIND solver
   SOURCES qp.cpp dual_active_set.cpp
   TEST qp_test.cpp dual_active_set.cpp
-  TEST_LINK vfkit_conformance vfkit_test_support)
+  TEST_LINK vfkit_test_support)

@@ -2,7 +2,6 @@
 # The plugins they load are built first; the solver benches draw their problems from the
 # conformance suite (tests/conformance).
 find_package(benchmark REQUIRED)
-include(${PROJECT_SOURCE_DIR}/tests/conformance/conformance.cmake)
 
 # A whole control cycle (Controller::step) on the port-and-path fixtures.
 add_executable(cycle_bench cycle_bench.cpp)
@@ -12,7 +11,7 @@ add_dependencies(cycle_bench qp sqp steady_hand follow_curve follow_input port)
 
 # qp (and lsi) on the control loop's problems, the Maros-Meszaros set and the peers' dumps.
 add_executable(qp_bench qp_bench.cpp)
-target_link_libraries(qp_bench PRIVATE vfkit_conformance vfkit::sim benchmark::benchmark)
+target_link_libraries(qp_bench PRIVATE vfkit::testing vfkit::sim benchmark::benchmark)
 add_dependencies(qp_bench qp)
 if(TARGET lsi)
   add_dependencies(qp_bench lsi)
@@ -20,7 +19,7 @@ endif()
 
 # The nonlinear-form solvers (sqp and ipopt).
 add_executable(nlp_bench nlp_bench.cpp)
-target_link_libraries(nlp_bench PRIVATE vfkit_conformance vfkit::sim benchmark::benchmark)
+target_link_libraries(nlp_bench PRIVATE vfkit::testing vfkit::sim benchmark::benchmark)
 add_dependencies(nlp_bench sqp)
 if(TARGET ipopt)
   add_dependencies(nlp_bench ipopt)

@@ -18,7 +18,9 @@ const char* const kNames[] = {"CVXQP1_S", "DUAL1",   "DUAL2",    "DUALC1",   "HS
                               "QPCBLEND", "QSCAGR7", "QSHARE2B", "TAME",     "ZECEVIC2"};
 
 std::vector<MarosMeszarosCase> load_all() {
-  const std::filesystem::path dir = std::filesystem::path(VFKIT_TEST_DATA_DIR) / "maros_meszaros";
+  // The source tree's copy, else the SDK's (share/vfkit/maros_meszaros).
+  std::filesystem::path dir = VFKIT_MAROS_MESZAROS_DIR;
+  if (!std::filesystem::exists(dir)) dir = VFKIT_MAROS_MESZAROS_INSTALL_DIR;
   std::vector<MarosMeszarosCase> all;
   for (const char* name : kNames) {
     MarosMeszarosCase c;

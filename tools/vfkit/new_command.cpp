@@ -35,7 +35,10 @@ if(NOT COMMAND vfkit_add_plugin)
   enable_testing()
 endif()
 
-vfkit_add_plugin(@NAME@ KIND @KIND@ SOURCES @NAME@.cpp TEST @NAME@_test.cpp)
+# vfkit::testing: the shared checks (finite differences, the allocation counter, the solver
+# conformance suite) the test uses, in the tree and in an installed SDK.
+vfkit_add_plugin(@NAME@ KIND @KIND@ SOURCES @NAME@.cpp TEST @NAME@_test.cpp
+                 TEST_LINK vfkit::testing)
 )~~";
 
 // --- primitive ---------------------------------------------------------------------------------
@@ -118,14 +121,28 @@ VFKIT_PRIMITIVE_PLUGIN(@CLASS@, @CLASS@Params,
 constexpr const char* kPrimitiveTest =
     R"~~(// Tests of @NAME@ through the real plugin loader (VFKIT_PLUGIN_PATH is set by ctest).
 
+#include <random>
 #include <string>
 
 #include <gtest/gtest.h>
 
 #include <vfkit/errors.h>
 #include <vfkit/plugin_registry.h>
+#include <vfkit/testing/primitive_checks.h>
 
 namespace {
+
+// vfkit::testing's check at random frames and increments: de/ddx against central differences.
+TEST(@CLASS@, ErrorDerivativePassesTheSharedCheck) {
+  vfkit::PluginRegistry registry;
+  auto p = registry.create_primitive(VFKIT_PLUGIN_NAME, {{"point", {0.1, -0.2, 0.3}}}, {});
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 20; ++trial) {
+    ASSERT_TRUE(p->update(vfkit::testing::random_frame(rng, 0.3), {}));
+    const vfkit::Vector6 dx = vfkit::testing::random_dx(rng, 0.01, 0.1);
+    EXPECT_LT(vfkit::testing::derivative_error(*p, dx), 1e-7) << "trial " << trial;
+  }
+}
 
 TEST(@CLASS@, ErrorDerivativeMatchesCentralDifferences) {
   vfkit::PluginRegistry registry;
@@ -302,6 +319,7 @@ constexpr const char* kSolverTest =
 #include <vfkit/errors.h>
 #include <vfkit/plugin_registry.h>
 #include <vfkit/problem.h>
+#include <vfkit/testing/allocation_counter.h>
 
 namespace {
 
@@ -343,6 +361,21 @@ TEST(@CLASS@, SolutionSatisfiesTheKktConditionsOfABoxQp) {
       }
     }
   }
+}
+
+// The real-time contract, with vfkit::testing's counter: once configured, solve() allocates
+// nothing.
+TEST(@CLASS@, SolveAllocatesNothing) {
+  vfkit::PluginRegistry registry;
+  auto solver = registry.create_solver(VFKIT_PLUGIN_NAME, {}, {});
+  std::mt19937 rng(5);
+  const vfkit::Problem p = random_problem(5, rng);
+  solver->configure(p.shape);
+  vfkit::VectorX x = vfkit::VectorX::Zero(5);
+  solver->solve(p, x);
+  vfkit::testing::AllocationScope scope;
+  solver->solve(p, x);
+  EXPECT_EQ(scope.allocations(), 0u);
 }
 
 TEST(@CLASS@, RefusesLinearRowsAtConfigure) {
@@ -467,8 +500,18 @@ constexpr const char* kRobotTest =
 
 #include <vfkit/errors.h>
 #include <vfkit/plugin_registry.h>
+#include <vfkit/testing/robot_checks.h>
 
 namespace {
+
+// vfkit::testing's check: every link's point Jacobian (origin and an offset point) against
+// central differences of the forward kinematics, at random configurations within the limits.
+TEST(@CLASS@, JacobiansPassTheSharedCheck) {
+  vfkit::PluginRegistry registry;
+  auto robot = registry.create_robot(VFKIT_PLUGIN_NAME, {}, {});
+  EXPECT_LT(vfkit::testing::check_jacobians(*robot, 10, 3, vfkit::Vector3(0.05, -0.02, 0.1)),
+            1e-7);
+}
 
 TEST(@CLASS@, JacobianMatchesCentralDifferencesOfThePose) {
   vfkit::PluginRegistry registry;
