@@ -31,6 +31,10 @@ vfkit_core_test(polytope_test)
 vfkit_core_test(fixture_layout_test)
 vfkit_core_test(qp_dump_test)
 vfkit_core_test(statistics_test LINK vfkit::sim)
+# The plugin-facing headers are those core/abi.lock records for kAbiVersion (docs/extending.md).
+add_test(NAME abi_check COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/abi_fingerprint.py
+                                --check ${PROJECT_SOURCE_DIR}/core/abi.lock)
+set_tests_properties(abi_check PROPERTIES LABELS "core")
 vfkit_core_test(plugin_registry_test LINK ${CMAKE_DL_LIBS}
   DEPENDS lifetime_probe duplicate_a duplicate_b test_wrong_abi test_no_descriptor
           test_malformed_descriptor test_not_a_plugin test_unresolved_symbol
