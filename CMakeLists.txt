@@ -36,8 +36,17 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 if(VFKIT_WERROR)
   add_compile_options(-Werror)
 endif()
+# Eigen falls back to its own aligned allocator under ASan (its glibc test excludes
+# __SANITIZE_ADDRESS__), whose free reads a header that plain malloc does not write. A template
+# instantiated in a Debian library built without ASan (liborocos-kdl's Eigen assignment, found
+# first by the dynamic linker) then allocates with malloc what vfkit's destructors free with
+# the fallback: a heap-buffer-overflow report that is a mismatch, not a bug of either. ASan's
+# malloc is 16-byte aligned on x86-64 (glibc's is too, which is why Eigen trusts it), so the
+# sanitized builds keep Eigen on malloc, as every other build and library does.
+set(vfkit_sanitized_eigen -DEIGEN_MALLOC_ALREADY_ALIGNED=1)
 if(VFKIT_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
+                      ${vfkit_sanitized_eigen})
   add_link_options(-fsanitize=address,undefined)
   # GCC's -Wmaybe-uninitialized is unreliable under ASan (its instrumentation defeats the flow
   # analysis): GCC 12 reports libstdc++'s own <regex> and <functional>, which -Werror turns
@@ -51,7 +60,7 @@ if(VFKIT_FUZZ)
   # Everything is instrumented for coverage and sanitized; only the fuzz programs link the
   # libFuzzer main (tests/fuzz/CMakeLists.txt).
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
-                      -fno-sanitize-recover=all)
+                      -fno-sanitize-recover=all ${vfkit_sanitized_eigen})
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -67,6 +76,7 @@ if(VFKIT_BUILD_TESTS)
 endif()
 
 include(core/cmake/vfkit_add_plugin.cmake)
+include(core/cmake/vfkit_add_library.cmake)
 # vfkit::testing, the checks plugin tests share (tests/testing.cmake), before the plugins.
 include(GNUInstallDirs)
 include(tests/testing.cmake)
