@@ -952,13 +952,11 @@ bool DualActiveSet::hot_start_solve(const Problem& p) noexcept {
     x_[j] = -p.g[j] / sep_h_[j];
   }
   for (int i = nd_; i < neff_; ++i) x_[wvar_[i]] = w[i] / sep_sqrt_[wvar_[i]];
-  // The rounding scale of this x: V u and y cancel to w, of size |y| each, and Leff^-T scales
-  // by about max 1 / Leff(i, i); the cold path's x_peak_ (|x| of the unconstrained minimiser)
-  // is of the same order.
-  double inv_pivot = 0.0;
-  for (int i = 0; i < nd_; ++i) inv_pivot = std::max(inv_pivot, inv_diag_[i]);
-  for (int i = nd_; i < neff_; ++i) inv_pivot = std::max(inv_pivot, 1.0 / sep_sqrt_[wvar_[i]]);
-  x_peak_ = y.norm() * inv_pivot;
+  // The hot start's point is held to the tolerance on its own size, with no rounding floor: a
+  // bound on its rounding (|y| max 1 / Leff(i, i)) is loose for a nearly singular H and would
+  // let a wrong active set through. A set it refuses goes to the warm path, whose x_peak_ is
+  // measured along the way.
+  x_peak_ = 0.0;
 
   // Iterative refinement on the working set: u came from the normal equations G u = b + V'y,
   // whose rounding grows with cond(G) = cond(V)^2 (1e6 and more with the proximal H + eps I
