@@ -64,6 +64,9 @@ struct Fixture {
   // How far this cycle's correction pulls the forbidden boundary in (region units), after the
   // true kinematics at q + dq passed it; 0 outside a correction.
   double shrink = 0.0;
+  // The shrink of the levels the accepted step was solved with (a failed re-solve returns to
+  // it, so that problem() is always the problem the accepted step solves).
+  double shrink_solved = 0.0;
   // The error at dq = 0 this cycle (region units), written by assemble().
   Vector3 e0 = Vector3::Zero();
   // Where the fixture's geometry is (fixture_pose.h), and, when it moved, its frame's state
@@ -742,6 +745,7 @@ bool Controller::Impl::hold_true_boundaries(const Eigen::Ref<const VectorX>& q,
   int culprit = -1;
   double excess = 0.0;
   x_solved = x;
+  for (Fixture& f : fixtures) f.shrink_solved = f.shrink;
   for (int attempt = 0;; ++attempt) {
     q_next.noalias() = q + x.head(dof);
     excess = true_excess(q_next, culprit);
@@ -763,10 +767,17 @@ bool Controller::Impl::hold_true_boundaries(const Eigen::Ref<const VectorX>& q,
     if (info.status != SolverStatus::optimal ||
         !(check_solution(unused) <= kFeasibilityTolerance)) {
       x = x_solved;
+      for (Fixture& f : fixtures) {
+        if (f.shrink != f.shrink_solved) {
+          f.shrink = f.shrink_solved;
+          write_levels(f);
+        }
+      }
       break;
     }
     result.solve.iterations += info.iterations;
     x_solved = x;
+    for (Fixture& f : fixtures) f.shrink_solved = f.shrink;
   }
   if (excess > 0.0) {
     // Shorten the last step that passed the linearised checks.

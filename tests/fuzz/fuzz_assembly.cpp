@@ -76,8 +76,10 @@ void run_cycles(vfkit::Controller& controller) {
                        vfkit::to_string(r.status));
       continue;
     }
+    // The problem is the one the solved step satisfies; a shortened step is a fraction of it.
+    VFKIT_FUZZ_CHECK(r.step_scale > 0.0 && r.step_scale <= 1.0, "step_scale %g", r.step_scale);
     const vfkit::Problem& p = controller.problem();
-    const double violation = p.linear_violation(controller.solution());
+    const double violation = p.linear_violation(controller.solution() / r.step_scale);
     VFKIT_FUZZ_CHECK(violation <= 1e-8, "status ok but the solution violates the problem by %g",
                      violation);
     VFKIT_FUZZ_CHECK(dq == controller.solution().head(controller.dof()),

@@ -104,7 +104,9 @@ class Controller {
   void check_initial_configuration();
   /// The problem of the last cycle (valid after step()).
   const Problem& problem() const noexcept;
-  /// The solution x = [dq; s] of the last cycle.
+  /// The commanded x = [dq; s] of the last cycle: step_scale times the solution of problem().
+  /// A shortened step (step_scale < 1) satisfies problem()'s rows only where dq = 0 does;
+  /// from a start past a face it moves back less far than the row asks.
   const VectorX& solution() const noexcept;
   /// One report per fixture (assembly order) of the last cycle.
   const std::vector<FixtureReport>& fixture_reports() const noexcept;
