@@ -14,6 +14,7 @@ namespace {
 using vfkit::Json;
 using vfkit::Matrix3;
 using vfkit::Vector3;
+using vfkit::VectorX;
 
 std::string error_of(const vfkit::PluginRegistry& registry, const Json& params) {
   try {
@@ -40,6 +41,30 @@ TEST(SteadyHand, HasSevenJointsAndTheTaskLinks) {
   }
   EXPECT_DOUBLE_EQ(robot->joint_limits().lower[0], -0.05);
   EXPECT_DOUBLE_EQ(robot->joint_limits().upper[5], std::numbers::pi);
+}
+
+TEST(SteadyHand, TheHandleAndTheTipHangOffTheToolHolderAndMoveRigidlyWithIt) {
+  vfkit::PluginRegistry registry;
+  auto robot = registry.create_robot("steady_hand", Json::object(), {});
+  const int holder = robot->link_index("tool_holder");
+  const int n = static_cast<int>(robot->link_names().size());
+  for (int link = 0; link < n; ++link) {
+    const std::string& name = robot->link_names()[static_cast<std::size_t>(link)];
+    const int expected = name == "handle" || name == "tool_tip" ? holder : link - 1;
+    EXPECT_EQ(robot->link_parent(link), expected) << name;
+  }
+  // A fixed child keeps its pose in its parent's frame whatever q is.
+  const auto in_parent = [&](int link) {
+    return robot->link_pose(robot->link_parent(link)).inverse() * robot->link_pose(link);
+  };
+  const int handle = robot->link_index("handle"), tip = robot->link_index("tool_tip");
+  EXPECT_TRUE(robot->set_configuration(VectorX::Zero(7)));
+  const vfkit::Isometry3 handle0 = in_parent(handle), tip0 = in_parent(tip);
+  VectorX q(7);
+  q << 0.01, -0.02, 0.03, 0.3, -0.2, 1.0, 0.01;
+  EXPECT_TRUE(robot->set_configuration(q));
+  EXPECT_TRUE(in_parent(handle).isApprox(handle0, 1e-12));
+  EXPECT_TRUE(in_parent(tip).isApprox(tip0, 1e-12));
 }
 
 TEST(SteadyHand, ZeroConfigurationPutsTheTipAtTheOriginPointingDown) {

@@ -86,6 +86,11 @@ class KinematicChain {
   int find_link(std::string_view name) const noexcept;
   /// The joints as added (X_parent_joint etc. as given, axes normalised).
   const std::vector<ChainJoint>& joints() const noexcept { return joints_; }
+  /// The parent link id of link `link` (a valid id; -1 for the base): link k is the child of
+  /// joint k - 1.
+  int parent_link(int link) const noexcept {
+    return link == 0 ? -1 : joints_[static_cast<std::size_t>(link - 1)].parent;
+  }
 
   /// Computes and caches every joint frame and link pose at q (length dof(), rad / m; the
   /// caller checks the length). Real-time safe: noexcept, no allocation.
@@ -146,6 +151,7 @@ class ChainRobot : public Robot {
     return chain_.joint_names();
   }
   const JointLimits& joint_limits() const noexcept override { return chain_.joint_limits(); }
+  int link_parent(int link) const noexcept override { return chain_.parent_link(link); }
   /// The chain, for plugins that want to add behaviour on top of it.
   const KinematicChain& chain() const noexcept { return chain_; }
 

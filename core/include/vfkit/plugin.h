@@ -28,7 +28,7 @@ namespace vfkit {
 
 /// Version of the binary interface between the core and plugins: the public headers. It
 /// changes whenever a public header changes in a way that affects layout or vtables.
-inline constexpr std::uint32_t kAbiVersion = 3;
+inline constexpr std::uint32_t kAbiVersion = 4;
 
 enum class PluginKind : std::uint32_t { robot, primitive, solver };
 /// "robot", "primitive" or "solver".

@@ -36,6 +36,9 @@ class Robot {
   virtual const std::vector<std::string>& joint_names() const noexcept = 0;
   /// Position limits of the actuated joints, in the order of q.
   virtual const JointLimits& joint_limits() const noexcept = 0;
+  /// Id of the parent of link `link` in the kinematic tree (-1 for the base, link 0): what
+  /// draws the robot (`vfkit view`). The default is a serial chain, link - 1.
+  virtual int link_parent(int link) const noexcept { return link - 1; }
 
   /// Id of the link called `name`. Throws InputError (path empty) listing the known links.
   int link_index(std::string_view name) const;
