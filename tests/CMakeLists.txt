@@ -79,6 +79,33 @@ vfkit_core_test(fixture_pose_test LINK vfkit_test_support
 # vfkit serve: the protocol, the failure policy, the link over loopback (label `serve`).
 vfkit_core_test(protocol_test LINK vfkit_test_support)
 vfkit_core_test(serve_session_test LINK vfkit_test_support DEPENDS planar_nlink stay_on_point follow_input qp)
+# vfkit view (tools/view): the scene, the server and the exported page; the page itself in
+# Chromium (label browser: skipped, exit 77, when Chromium or playwright-core is absent).
+if(VFKIT_HAVE_VIEW)
+  vfkit_core_test(view_test LINK vfkit_view Boost::headers Threads::Threads
+    DEPENDS planar_nlink stay_on_point move_along_line stay_above_plane follow_input qp)
+  set(vfkit_browser_dir ${PROJECT_BINARY_DIR}/browser_test)
+  add_test(NAME view_browser_run_setup
+           COMMAND $<TARGET_FILE:vfkit> run ${PROJECT_SOURCE_DIR}/configs/port_and_path.json
+                   --out ${vfkit_browser_dir}/run --force)
+  set_tests_properties(view_browser_run_setup PROPERTIES FIXTURES_SETUP vfkit_browser_run
+                                                         LABELS "browser")
+  add_test(NAME view_browser_test
+           COMMAND ${VFKIT_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/view_test.mjs run
+                   $<TARGET_FILE:vfkit> ${PROJECT_SOURCE_DIR}/configs/port_and_path.json
+                   ${vfkit_browser_dir}/run ${PROJECT_SOURCE_DIR}/tools/view/web
+                   ${vfkit_browser_dir}/out)
+  add_test(NAME view_browser_live_test
+           COMMAND ${VFKIT_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/view_test.mjs live
+                   $<TARGET_FILE:vfkit> ${PROJECT_SOURCE_DIR}/configs/port_and_path.json
+                   ${PROJECT_SOURCE_DIR}/tools/serve_scenario.py
+                   ${PROJECT_SOURCE_DIR}/tools/view/web ${vfkit_browser_dir}/out_live)
+  set_tests_properties(view_browser_test PROPERTIES FIXTURES_REQUIRED vfkit_browser_run)
+  set_tests_properties(view_browser_test view_browser_live_test PROPERTIES
+    LABELS "browser" SKIP_RETURN_CODE 77 TIMEOUT 300)
+  add_dependencies(view_test qp steady_hand follow_curve port follow_input)
+endif()
+
 vfkit_core_test(serve_test LINK vfkit::client vfkit::sim vfkit_test_support
   DEPENDS vfkit steady_hand follow_curve port follow_input qp)
 set_tests_properties(protocol_test serve_session_test serve_test PROPERTIES LABELS "serve")

@@ -1,6 +1,18 @@
+if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python 3 the vfkit module is built for")
+endif()
+add_subdirectory(view)
+set(VFKIT_HAVE_VIEW ${VFKIT_HAVE_VIEW} PARENT_SCOPE)
 file(GLOB VFKIT_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/vfkit/*.cpp")
+if(NOT VFKIT_HAVE_VIEW)
+  list(REMOVE_ITEM VFKIT_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/vfkit/view_command.cpp)
+endif()
 add_executable(vfkit ${VFKIT_CLI_SOURCES})
 target_link_libraries(vfkit PRIVATE vfkit::core vfkit::sim vfkit::client spdlog::spdlog)
+if(VFKIT_HAVE_VIEW)
+  target_link_libraries(vfkit PRIVATE vfkit_view)
+  target_compile_definitions(vfkit PRIVATE VFKIT_WITH_VIEW=1)
+endif()
 # The interpreter `vfkit plot` and `vfkit bench --plot` start: Debian's, whose matplotlib
 # tools/install_deps.sh installs, whatever python3 comes first on PATH.
 set(VFKIT_PLOT_PYTHON "/usr/bin/python3" CACHE FILEPATH
@@ -18,10 +30,7 @@ endforeach()
 option(VFKIT_BUILD_PYTHON "Build the Python module when pybind11 is found" ON)
 # The module is built for Debian's Python 3 (the one whose numpy and pybind11
 # tools/install_deps.sh installs), not for whatever python3 comes first on PATH; name another
-# with -DPython3_EXECUTABLE=/path/to/python3.
-if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
-  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python 3 the vfkit module is built for")
-endif()
+# with -DPython3_EXECUTABLE=/path/to/python3 (set above, for vfkit view's build too).
 if(VFKIT_BUILD_PYTHON)
   find_package(Python3 COMPONENTS Interpreter Development.Module)
 endif()

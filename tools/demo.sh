@@ -15,7 +15,7 @@ status=0
 # Debian's python3 has matplotlib (python3-matplotlib, tools/install_deps.sh).
 python=/usr/bin/python3
 "$python" "$root/tools/plot_run.py" trajectories "$out" -o "$out/fig8_trajectories.png"
-"$python" - "$out/summary.json" <<'PY'
+"$python" - "$out/summary.json" "$config" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))
 t = s["solve_time_us"]
@@ -33,5 +33,6 @@ for f in s["fixtures"]:
 d = sys.argv[1].rsplit('/', 1)[0]
 print(f"  figures: {d}/fig8_trajectories.png (Figure 8), {d}/trajectories.png, errors.png, "
       "objective.png, solve_time.png")
+print(f"  in 3D: build/bin/vfkit view {sys.argv[2]} {d}   (then open http://127.0.0.1:8765/)")
 PY
 exit $status

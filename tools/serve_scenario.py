@@ -74,6 +74,7 @@ def main():
             continue
         q = command.q_next
     print(f"serve_scenario: {cycles} cycles, {holds} holds")
+    print(f"serve_scenario: final q {json.dumps(q)}")
     if args.out:
         with open(args.out, "w", newline="") as f:
             csv.writer(f).writerows([["time"] + [f"q{j}" for j in range(len(q))] +

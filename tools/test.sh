@@ -8,6 +8,8 @@
 # CI (.ci/run) sets both.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+# Debian's Chromium, for the browser tests of `vfkit view` (ctest label browser).
+export VFKIT_EXTRA_PACKAGES="chromium ${VFKIT_EXTRA_PACKAGES:-}"
 "$root/tools/build.sh"
 ctest --test-dir "$root/build" --output-on-failure -j2 "$@"
 if [[ "${VFKIT_ASAN:-0}" == 1 ]]; then

@@ -18,7 +18,8 @@ struct FixtureErrors::Impl {
     int frame = 0;
     FixtureLayout layout;
     FixturePose pose;
-    FrameState seen;  // the frame's state in the fixture's frame, when the fixture moved
+    FrameState seen;   // the frame's state in the fixture's frame, when the fixture moved
+    ErrorValue value;  // error(0) at the last evaluate(); zero when it failed there
   };
   PluginPtr<Robot> robot;
   std::vector<std::unique_ptr<TaskFrame>> frames;
@@ -87,9 +88,10 @@ bool FixtureErrors::evaluate(const Eigen::Ref<const VectorX>& q,
     if (!e.primitive) continue;
     const FrameState& state = s.states[static_cast<std::size_t>(e.frame)];
     if (e.pose.moved()) e.pose.to_fixture(state, e.seen);
+    e.value = ErrorValue{};
     // The idle user command is zero in every frame.
     if (!e.primitive->update(e.pose.moved() ? e.seen : state, s.idle)) continue;
-    ErrorValue value;
+    ErrorValue& value = e.value;
     e.primitive->error(Vector6::Zero(), value);
     const ErrorShape shape = e.primitive->shape();
     errors[i] =
@@ -105,5 +107,11 @@ void FixtureErrors::set_pose(int index, const FixturePose& pose) noexcept {
 const FrameState& FixtureErrors::frame_state(int index) const noexcept {
   return impl_->states[static_cast<std::size_t>(index)];
 }
+
+const ErrorValue& FixtureErrors::linearisation(int index) const noexcept {
+  return impl_->entries[static_cast<std::size_t>(index)].value;
+}
+
+const Robot& FixtureErrors::robot() const noexcept { return *impl_->robot; }
 
 }  // namespace vfkit

@@ -19,6 +19,9 @@
 #include <vfkit/statistics.h>
 
 #include "cli.h"
+#ifdef VFKIT_WITH_VIEW
+#include "../view/live_view.h"
+#endif
 
 namespace vfkit::cli {
 namespace {
@@ -140,7 +143,35 @@ int run(const Args& args) {
   sigaddset(&signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
+  // --view: the page of `vfkit view` following this session (tools/view/live_view.h); its
+  // thread starts after the signal mask, like the loop's.
+  Server* serving = nullptr;
+#ifdef VFKIT_WITH_VIEW
+  std::unique_ptr<view::LiveView> live;
+  if (const auto text = args.value("view")) {
+    const double port = parse_numbers("--view", *text, 1)[0];
+    if (!(port >= 0 && port <= 65535 && port == std::floor(port))) {
+      throw InputError("--view", "expected a port in [0, 65535], got " + *text);
+    }
+    try {
+      live = std::make_unique<view::LiveView>(controller.assembly(), registry, "127.0.0.1",
+                                              static_cast<std::uint16_t>(port));
+    } catch (const std::runtime_error& e) {
+      throw InputError("--view", e.what());
+    }
+    options.on_answer = [&serving, feed = &live->feed()](std::uint64_t) {
+      feed->publish(serving->session().last_command());
+    };
+  }
+#else
+  if (args.has("view")) {
+    throw InputError("--view",
+                     "this vfkit was built without vfkit view (it needs Node.js and "
+                     "tools/view/web/node_modules: tools/install_deps.sh)");
+  }
+#endif
   Server server(controller, options);
+  serving = &server;
   server.start();
   std::printf("vfkit serve: listening on %s for %s (period %.6g s, %d joints, %zu fixtures)\n",
               to_string(server.local()).c_str(), to_string(options.robot).c_str(),
@@ -148,6 +179,9 @@ int run(const Args& args) {
               controller.assembly().fixtures.size());
   if (options.realtime)
     std::printf("vfkit serve: realtime: %s\n", server.realtime_report().c_str());
+#ifdef VFKIT_WITH_VIEW
+  if (live) std::printf("vfkit serve: view on http://127.0.0.1:%u/\n", unsigned{live->port()});
+#endif
   std::fflush(stdout);
 
   int status = kExitOk;
@@ -180,7 +214,7 @@ const bool registered = register_command({
     "answer a robot over UDP: states in, commands out, with a watchdog (docs/serve.md)",
     "usage: vfkit serve FILE [--bind ADDR:PORT] [--robot ADDR:PORT] [--realtime]\n"
     "                  [--priority P] [--late-factor F] [--timeout-periods N] [--max-jump X]\n"
-    "                  [--duration S] [--bench S]\n\n"
+    "                  [--duration S] [--bench S] [--view PORT]\n\n"
     "Runs the controller of fixture assembly FILE as a server: each state message (q, the\n"
     "user's wrench) from the robot is answered by a command message (dq, q_next, statuses,\n"
     "per-fixture errors). The protocol is docs/protocol.md; the failure policy docs/serve.md.\n\n"
@@ -194,11 +228,15 @@ const bool registered = register_command({
     "--duration S         stop after S seconds (default: at SIGINT or SIGTERM)\n"
     "--bench S            run a simulated robot in this process for S seconds at the\n"
     "                     assembly's period and print the round-trip latency (median, p99,\n"
-    "                     p99.9, max) and the missed deadlines\n\n"
-    "Prints `vfkit serve: listening on ADDR:PORT ...` on stdout once the socket is bound.\n"
+    "                     p99.9, max) and the missed deadlines\n"
+    "--view PORT          serve the page of `vfkit view` on http://127.0.0.1:PORT/ (0: a\n"
+    "                     free port), following the session: the robot at each command's\n"
+    "                     q_next, the fixtures' regions there, status and slacks (10 Hz)\n\n"
+    "Prints `vfkit serve: listening on ADDR:PORT ...` on stdout once the socket is bound\n"
+    "(and `vfkit serve: view on URL` with --view).\n"
     "Exit status: 0, or 1 if the bench missed a deadline, 2 for bad input.\n\n"
     "example: vfkit serve configs/port_and_path.json --bench 60\n",
-    {"bind", "robot", "priority", "late-factor", "timeout-periods", "max-jump", "duration",
+    {"bind", "robot", "priority", "late-factor", "timeout-periods", "max-jump", "duration", "view",
      "bench"},
     {"realtime"},
     &run,

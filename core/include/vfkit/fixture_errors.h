@@ -53,6 +53,13 @@ class FixtureErrors {
   bool evaluate(const Eigen::Ref<const VectorX>& q, std::span<double> errors) noexcept;
   /// The state of task frame `index` (assembly order) at the q of the last evaluate().
   const FrameState& frame_state(int index) const noexcept;
+  /// The error of constrained fixture `index` at the q of the last evaluate() and its
+  /// derivative with respect to the frame's motion dx = [dp; dw] (the primitive's error(0)):
+  /// its linearisation, in the fixture's frame if it moved. Zero if the fixture is
+  /// unconstrained or its primitive failed there.
+  const ErrorValue& linearisation(int index) const noexcept;
+  /// The robot, at the q of the last evaluate().
+  const Robot& robot() const noexcept;
   /// Measures fixture `index` in its moved geometry (fixture_pose.h) from now on. Real-time
   /// safe. The caller (Controller::set_fixture_pose) has checked the index.
   void set_pose(int index, const FixturePose& pose) noexcept;

@@ -70,6 +70,9 @@ class ServeSession {
   }
   /// Cycles the controller ran.
   std::uint64_t cycles() const noexcept { return cycles_; }
+  /// The last command made (a cycle's or a hold), valid until the next on_datagram() or
+  /// on_idle(): read it on the loop's thread (ServerOptions::on_answer).
+  const protocol::Command& last_command() const noexcept { return command_; }
   std::int64_t period_ns() const noexcept { return period_ns_; }
 
  private:
