@@ -100,10 +100,15 @@ if(VFKIT_HAVE_VIEW)
                    $<TARGET_FILE:vfkit> ${PROJECT_SOURCE_DIR}/configs/port_and_path.json
                    ${PROJECT_SOURCE_DIR}/tools/serve_scenario.py
                    ${PROJECT_SOURCE_DIR}/tools/view/web ${vfkit_browser_dir}/out_live)
+  # A URDF robot with visual geometry, at q0.
+  add_test(NAME view_browser_urdf_test
+           COMMAND ${VFKIT_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/view_test.mjs q0
+                   $<TARGET_FILE:vfkit> ${CMAKE_CURRENT_SOURCE_DIR}/data/view/visual_arm.json -
+                   ${PROJECT_SOURCE_DIR}/tools/view/web ${vfkit_browser_dir}/out_urdf)
   set_tests_properties(view_browser_test PROPERTIES FIXTURES_REQUIRED vfkit_browser_run)
-  set_tests_properties(view_browser_test view_browser_live_test PROPERTIES
+  set_tests_properties(view_browser_test view_browser_live_test view_browser_urdf_test PROPERTIES
     LABELS "browser" SKIP_RETURN_CODE 77 TIMEOUT 300)
-  add_dependencies(view_test qp steady_hand follow_curve port follow_input)
+  add_dependencies(view_test qp steady_hand follow_curve port follow_input urdf)
 endif()
 
 vfkit_core_test(serve_test LINK vfkit::client vfkit::sim vfkit_test_support

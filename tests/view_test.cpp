@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <filesystem>
@@ -163,6 +164,89 @@ TEST(Scene, PlacesEachFixturesErrorSpaceAtItsClosedFormTarget) {
   }
   EXPECT_TRUE(scene["fixtures"][0]["exact"].get<bool>());
   EXPECT_FALSE(scene["fixtures"][3]["constrained"].get<bool>());
+}
+
+TEST(Scene, TracesThePapersSinusoidAndTheShaftLineThroughThePort) {
+  // configs/port_and_path.json: the sinusoid c(s) = (s, A sin(2 pi s / lambda), 0) for s in
+  // [start, end] (follow_curve's defaults), and the port at (0, 0, 0.03).
+  const Assembly a = load_assembly(fs::path(VFKIT_SOURCE_DIR) / "configs/port_and_path.json");
+  const Json scene = view::build_scene(a, registry(), std::nullopt);
+  const Json& path = scene["geometry"][0];
+  const Json& port = scene["geometry"][1];
+  const Json& sinusoid = a.fixtures[0].params["sinusoid"];
+  const double A = sinusoid["amplitude"], lambda = sinusoid["wavelength"];
+  const double start = sinusoid["start"], end = sinusoid["end"];
+  ASSERT_TRUE(path.is_array());
+  double lowest = 1.0, highest = -1.0;
+  int on_curve = 0;
+  for (const Json& j : path) {
+    const Vector3 x = vec(j);
+    lowest = std::min(lowest, x.x());
+    highest = std::max(highest, x.x());
+    if (x.x() < start || x.x() > end) continue;  // past an end: along the end's tangent
+    EXPECT_NEAR(x.y(), A * std::sin(2.0 * std::numbers::pi * x.x() / lambda), 1e-6) << x.x();
+    EXPECT_NEAR(x.z(), 0.0, 1e-9);
+    ++on_curve;
+  }
+  EXPECT_LE(lowest, start);
+  EXPECT_GE(highest, end);
+  // At least one point per 0.5 mm of the curve's 15 mm.
+  EXPECT_GE(on_curve, 30);
+  // The port's: the line through the port along the shaft at q0.
+  ASSERT_TRUE(port.is_array());
+  const Json& shaft = scene["samples"][0]["frames"][2];
+  const Vector3 axis(shaft[9].get<double>(), shaft[10].get<double>(), shaft[11].get<double>());
+  const Vector3 target = vec(a.fixtures[1].params["port"]);
+  double spread = 0.0;
+  for (const Json& j : port) {
+    EXPECT_LT((vec(j) - target).cross(axis).norm(), 1e-7);
+    spread = std::max(spread, (vec(j) - target).norm());
+  }
+  EXPECT_GT(spread, 0.01);
+  // No trace for the user's input, a 2-vector angle or a plane: here, none but these two.
+  EXPECT_EQ(scene["geometry"].size(), a.fixtures.size());
+}
+
+TEST(Scene, CarriesTheUrdfsVisualGeometryAndEachLinksRotation) {
+  // tests/data/view/visual_arm.urdf: the planar arm of this file (L1 0.3, L2 0.2) with a
+  // cylinder on the base, a box on link1, a cylinder turned about y and a mesh on link2, a
+  // sphere on the tip.
+  const Assembly a = load_assembly(fs::path(VFKIT_TEST_DATA_DIR) / "view/visual_arm.json");
+  const Json scene = view::build_scene(a, registry(), std::nullopt);
+  const Json& robot = scene["robot"];
+  const std::vector<std::string> links = robot["links"];
+  const auto id = [&](const std::string& name) {
+    return static_cast<int>(std::find(links.begin(), links.end(), name) - links.begin());
+  };
+  const Json& v = robot["visuals"];
+  ASSERT_EQ(v.size(), 5u);
+  EXPECT_EQ(v[0]["type"], "cylinder");
+  EXPECT_EQ(v[0]["link"], id("base"));
+  EXPECT_EQ(v[0]["color"], Json({0.6f, 0.6f, 0.65f, 1.0f}));  // the file's global material
+  EXPECT_EQ(v[1]["type"], "box");
+  EXPECT_EQ(v[1]["link"], id("link1"));
+  EXPECT_EQ(v[1]["size"], Json({0.3, 0.04, 0.04}));
+  EXPECT_NEAR(v[1]["origin"][0].get<double>(), 0.15, 1e-12);
+  EXPECT_EQ(v[2]["type"], "cylinder");
+  // rpy (0, pi/2, 0) as a quaternion: (0, sin pi/4, 0, cos pi/4).
+  EXPECT_NEAR(v[2]["origin"][4].get<double>(), std::sin(std::numbers::pi / 4), 1e-7);
+  EXPECT_NEAR(v[2]["origin"][6].get<double>(), std::cos(std::numbers::pi / 4), 1e-7);
+  EXPECT_EQ(v[3]["type"], "mesh");
+  EXPECT_EQ(v[3]["file"], "package://visual_arm/meshes/link2.stl");
+  EXPECT_EQ(v[4]["type"], "sphere");
+  EXPECT_EQ(v[4]["link"], id("tip"));
+  // Each link's rotation at q0 = (0.4, -0.7): link2 and the tip are turned by q1 + q2 about z.
+  const Json& sample = scene["samples"][0];
+  const Json& r = sample["rotations"][static_cast<std::size_t>(id("tip"))];
+  const double half = 0.5 * (0.4 - 0.7);
+  EXPECT_NEAR(std::abs(r[2].get<double>()), std::abs(std::sin(half)), 1e-7);
+  EXPECT_NEAR(std::abs(r[3].get<double>()), std::cos(half), 1e-7);
+  EXPECT_LT((vec(sample["links"][static_cast<std::size_t>(id("tip"))]) - tip(0.4, -0.7)).norm(),
+            1e-7);
+  // Without a URDF there are none, and no rotations.
+  const Json plain = view::build_scene(assembly(), registry(), std::nullopt);
+  EXPECT_TRUE(plain["robot"]["visuals"].empty());
+  EXPECT_FALSE(plain["samples"][0].contains("rotations"));
 }
 
 class SceneOfARun : public ::testing::Test {

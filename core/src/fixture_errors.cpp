@@ -114,4 +114,14 @@ const ErrorValue& FixtureErrors::linearisation(int index) const noexcept {
 
 const Robot& FixtureErrors::robot() const noexcept { return *impl_->robot; }
 
+bool FixtureErrors::linearise_at(int index, const FrameState& state, ErrorValue& value) noexcept {
+  Impl::Entry& e = impl_->entries[static_cast<std::size_t>(index)];
+  value = ErrorValue{};
+  if (!e.primitive) return false;
+  if (e.pose.moved()) e.pose.to_fixture(state, e.seen);
+  if (!e.primitive->update(e.pose.moved() ? e.seen : state, impl_->idle)) return false;
+  e.primitive->error(Vector6::Zero(), value);
+  return value.e.allFinite() && value.de_ddx.allFinite();
+}
+
 }  // namespace vfkit

@@ -10,6 +10,7 @@
 //
 // usage: node view_test.mjs run VFKIT CONFIG RUN_DIR WEB_DIR OUT_DIR
 //        node view_test.mjs live VFKIT CONFIG SERVE_SCENARIO WEB_DIR OUT_DIR
+//        node view_test.mjs q0 VFKIT CONFIG - WEB_DIR OUT_DIR
 // Exits 77 (ctest: skipped) with a message when Chromium or playwright-core is absent.
 import { spawn } from 'node:child_process';
 import { existsSync, mkdirSync, readFileSync } from 'node:fs';
@@ -17,6 +18,8 @@ import { createRequire } from 'node:module';
 import path from 'node:path';
 
 const [mode, vfkit, config, runDir, webDir, outDir] = process.argv.slice(2);
+// mode: run (the served page and the exported file of a run), live (vfkit serve --view), or
+// q0 (the exported file of CONFIG at q0; RUN_DIR is unused).
 const serveScenario = runDir;
 const CHROMIUM = process.env.VFKIT_CHROMIUM || '/usr/bin/chromium';
 const SKIP = 77;
@@ -85,17 +88,29 @@ async function checkPage(browser, url, allowed, label, screenshot) {
   const s = await page.evaluate(() => ({ ...window.vfkitView, setSample: undefined, play: undefined, focus: undefined }));
   check(s.error === null && errors.length === 0, `${label}: the page runs without errors ${s.error || ''} ${errors.join('; ')}`);
   check(outside.length === 0, `${label}: nothing fetched from outside (${outside.join(', ')})`);
-  check(s.samples === scene.samples.length && s.samples > 1, `${label}: the timeline has the run's ${scene.samples.length} cycles`);
+  const run = Boolean(scene.trajectory);
+  check(s.samples === scene.samples.length && (s.samples > 1 || !run), `${label}: the timeline has the run's ${scene.samples.length} cycles`);
   check(s.drawn.robotLinks > 0, `${label}: the robot is drawn (${s.drawn.robotLinks} links)`);
   check(s.drawn.frames === scene.frames.length, `${label}: every task frame is drawn (${s.drawn.frames})`);
   for (const f of scene.fixtures.filter((x) => x.constrained)) {
     const d = s.drawn.fixtures[f.name] || {};
     check(d.region === true && d.target === true, `${label}: fixture ${f.name} (${f.primitive}) has its regions and target drawn`);
   }
-  const points = scene.trajectory.frames.reduce((n, p) => n + p.length, 0);
-  check(s.drawn.trajectoryPoints === points && points > 0, `${label}: the trajectory is drawn (${points} points)`);
+  if (run) {
+    const points = scene.trajectory.frames.reduce((n, p) => n + p.length, 0);
+    check(s.drawn.trajectoryPoints === points && points > 0, `${label}: the trajectory is drawn (${points} points)`);
+  }
+  const lines = (scene.geometry || []).filter((g) => g && g.length >= 2).length;
+  check(s.drawn.geometry === lines, `${label}: every traced fixture geometry is drawn (${lines})`);
+  const visuals = scene.robot.visuals || [];
+  if (visuals.length > 0) {
+    const solids = visuals.filter((v) => v.type !== 'mesh').length;
+    check(s.drawn.visuals === solids && s.drawn.meshesNotDrawn === visuals.length - solids,
+      `${label}: the URDF's ${solids} solid visuals are drawn, its ${visuals.length - solids} mesh(es) listed`);
+  }
 
   // The timeline moves the robot: the last cycle's drawing differs from the first's.
+  if (run) {
   const first = await page.evaluate(() => document.querySelector('canvas').toDataURL());
   // Two frames rendered after the move (the count read when the sample is set).
   const rendered = await page.evaluate(() => {
@@ -107,6 +122,7 @@ async function checkPage(browser, url, allowed, label, screenshot) {
     sample: window.vfkitView.sample, clock: document.getElementById('clock').textContent }));
   check(last.sample === scene.samples.length - 1 && last.url !== first,
     `${label}: scrubbing to the last cycle redraws the scene (${last.clock})`);
+  }
 
   // Not blank: a 64 x 64 copy of the canvas has many colours and a fair share of drawn pixels.
   const pixels = await page.evaluate(() => {
@@ -188,7 +204,12 @@ async function checkLive() {
 
 let server;
 try {
-  if (mode === 'live') {
+  if (mode === 'q0') {
+    const html = path.join(outDir, 'view_q0.html');
+    await run(['view', config, '--scene', path.join(outDir, 'scene.json')]);
+    await run(['view', config, '--export', html]);
+    await checkPage(browser, `file://${html}`, (u) => u.startsWith('file://'), 'exported file at q0', path.join(outDir, 'view_q0.png'));
+  } else if (mode === 'live') {
     // The Python client is not periodic: no state is late for the watchdog here.
     server = await serve(['serve', config, '--bind', '127.0.0.1:0', '--view', '0', '--duration', '300',
       '--late-factor', '1e6', '--timeout-periods', '1000000']);

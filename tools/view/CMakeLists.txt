@@ -27,5 +27,7 @@ add_custom_command(OUTPUT ${assets}
 
 add_library(vfkit_view STATIC scene.cpp page.cpp http_server.cpp live_view.cpp ${assets})
 target_include_directories(vfkit_view PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(vfkit_view PUBLIC vfkit::core PRIVATE Boost::headers Threads::Threads)
+find_package(urdfdom REQUIRED)
+target_link_libraries(vfkit_view PUBLIC vfkit::core
+                                 PRIVATE Boost::headers Threads::Threads urdfdom::urdfdom_model)
 set_target_properties(vfkit_view PROPERTIES POSITION_INDEPENDENT_CODE ON)

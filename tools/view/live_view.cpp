@@ -45,6 +45,7 @@ LiveView::LiveView(const Assembly& assembly, const PluginRegistry& registry,
   Impl& s = *impl_;
   Json scene = s.sampler.header();
   scene["live"] = true;
+  scene["geometry"] = s.sampler.geometry(s.sampler.initial_configuration());
   Json first = s.sampler.sample(s.sampler.initial_configuration(), {});
   first["cycle"] = 0;
   first["t"] = 0.0;

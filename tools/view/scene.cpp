@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include <urdf_parser/urdf_parser.h>
+#include <Eigen/Geometry>
 #include <Eigen/SVD>
 
 #include "vfkit/errors.h"
@@ -154,6 +156,131 @@ Json fixture_map(const FixtureLayout& layout, const ErrorValue& value, const Fra
   return m;
 }
 
+// The least motion of the frame's origin that zeroes a length error, E^+ (-e), on the dp block
+// of the linearisation, and the unit null direction of that block (dim 2), if it has full
+// row rank.
+bool zeroing_step(const ErrorValue& value, int dim, Vector3& step, Vector3& null) {
+  const Eigen::MatrixXd E = value.de_ddx.block(0, 0, dim, 3);
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(E, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::VectorXd& sigma = svd.singularValues();
+  if (!(sigma[dim - 1] > 1e-9 * std::max(1.0, sigma[0]))) return false;
+  step = -(svd.matrixV().leftCols(dim) * sigma.head(dim).cwiseInverse().asDiagonal() *
+           svd.matrixU().transpose() * value.e.head(dim));
+  null = svd.matrixV().col(2);
+  return true;
+}
+
+// Where a fixture's error vanishes, traced from the frame's state at a cycle: the curve, the
+// line, the shaft line through a port. For a two-dimensional length error the zero set is a
+// curve through the frame's target, tangent to the null direction of the error's dp block;
+// it is followed both ways in steps of `step` (m), each projected back onto the set by two
+// Newton steps on the primitive's own error at the moved origin (orientation as at the
+// cycle), until it has run straight for `straight` (a line, or a curve past its end, goes on
+// so), for `reach` in all, or no longer advances. Empty for other errors.
+std::vector<Vector3> trace_zero_set(FixtureErrors& errors, int index, FrameState state, double step,
+                                    double straight, double reach) {
+  const FixtureLayout& layout = errors.layout(index);
+  std::vector<Vector3> out;
+  if (layout.unit != RegionUnit::length || layout.dim != 2) return out;
+  ErrorValue value;
+  Vector3 move, null;
+  // The start: the target, projected.
+  for (int k = 0; k < 3; ++k) {
+    if (!errors.linearise_at(index, state, value) || !zeroing_step(value, 2, move, null)) {
+      return out;
+    }
+    state.p_base += move;
+  }
+  const Vector3 start = state.p_base;
+  const Vector3 start_null = null;
+  std::vector<Vector3> side[2];
+  for (int way = 0; way < 2; ++way) {
+    Vector3 x = start;
+    Vector3 d = way == 0 ? start_null : Vector3(-start_null);
+    double run_straight = 0.0, length = 0.0;
+    while (length < reach && run_straight < straight) {
+      state.p_base = x + step * d;
+      bool ok = true;
+      for (int k = 0; k < 2 && ok; ++k) {
+        ok = errors.linearise_at(index, state, value) && zeroing_step(value, 2, move, null);
+        if (ok) state.p_base += move;
+      }
+      const double advanced = (state.p_base - x).norm();
+      if (!ok || !(advanced > 0.2 * step)) break;
+      if (null.dot(d) < 0.0) null = -null;
+      run_straight = null.dot(d) > 1.0 - 1e-12 ? run_straight + advanced : 0.0;
+      length += advanced;
+      x = state.p_base;
+      d = null;
+      side[way].push_back(x);
+    }
+  }
+  out.assign(side[1].rbegin(), side[1].rend());
+  out.push_back(start);
+  out.insert(out.end(), side[0].begin(), side[0].end());
+  return out;
+}
+
+// The visual geometry of the robot's links, when the robot is the urdf plugin's (read from
+// the same file): boxes, cylinders (along z) and spheres with their origin in the link frame
+// ([x, y, z, qx, qy, qz, qw]) and colour; meshes are listed (file, scale) but not drawn.
+Json urdf_visuals(const Assembly& a, const Robot& robot) {
+  Json out = Json::array();
+  if (a.robot.plugin != "urdf" || !a.robot.params.contains("file") ||
+      !a.robot.params["file"].is_string()) {
+    return out;
+  }
+  fs::path file = a.robot.params["file"].get<std::string>();
+  if (file.is_relative()) file = a.base_dir / file;
+  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDFFile(file.string());
+  if (!model) return out;
+  for (std::size_t l = 0; l < robot.link_names().size(); ++l) {
+    const urdf::LinkConstSharedPtr link = model->getLink(robot.link_names()[l]);
+    if (!link) continue;
+    for (const urdf::VisualSharedPtr& visual : link->visual_array) {
+      if (!visual || !visual->geometry) continue;
+      const urdf::Pose& o = visual->origin;
+      Json v = {{"link", l},
+                {"origin",
+                 {compact(o.position.x), compact(o.position.y), compact(o.position.z),
+                  compact(o.rotation.x), compact(o.rotation.y), compact(o.rotation.z),
+                  compact(o.rotation.w)}}};
+      const urdf::Geometry& g = *visual->geometry;
+      switch (g.type) {
+        case urdf::Geometry::BOX: {
+          const auto& box = static_cast<const urdf::Box&>(g);
+          v["type"] = "box";
+          v["size"] = {box.dim.x, box.dim.y, box.dim.z};
+          break;
+        }
+        case urdf::Geometry::CYLINDER: {
+          const auto& c = static_cast<const urdf::Cylinder&>(g);
+          v["type"] = "cylinder";
+          v["size"] = {c.radius, c.length};
+          break;
+        }
+        case urdf::Geometry::SPHERE:
+          v["type"] = "sphere";
+          v["size"] = {static_cast<const urdf::Sphere&>(g).radius};
+          break;
+        case urdf::Geometry::MESH: {
+          const auto& m = static_cast<const urdf::Mesh&>(g);
+          v["type"] = "mesh";
+          v["file"] = m.filename;
+          v["size"] = {m.scale.x, m.scale.y, m.scale.z};
+          break;
+        }
+      }
+      if (visual->material) {
+        const urdf::Color& c = visual->material->color;
+        v["color"] = {c.r, c.g, c.b, c.a};
+      }
+      out.push_back(std::move(v));
+    }
+  }
+  return out;
+}
+
 // A recorded run's trace: the column names and every row's numbers (status kept as text).
 struct Trace {
   std::vector<std::string> columns;
@@ -282,11 +409,13 @@ std::vector<Vector3> polytope_vertices(const Eigen::Matrix<double, Eigen::Dynami
 
 struct SceneSampler::Impl {
   const Assembly& assembly;
+  const PluginRegistry& registry;
   FixtureErrors errors;
   std::vector<int> frame_of;  // each fixture's task frame (assembly order)
   std::vector<double> e;
+  Json visuals;  // urdf_visuals(): with any, samples carry each link's rotation
 
-  Impl(const Assembly& a, const PluginRegistry& registry) : assembly(a), errors(a, registry) {
+  Impl(const Assembly& a, const PluginRegistry& r) : assembly(a), registry(r), errors(a, r) {
     for (const FixtureSpec& spec : a.fixtures) {
       int frame = 0;
       for (std::size_t k = 0; k < a.frames.size(); ++k) {
@@ -295,6 +424,7 @@ struct SceneSampler::Impl {
       frame_of.push_back(frame);
     }
     e.resize(a.fixtures.size());
+    visuals = urdf_visuals(a, errors.robot());
   }
 };
 
@@ -314,11 +444,9 @@ Json SceneSampler::header(int circle_points) const {
   for (std::size_t l = 0; l < robot.link_names().size(); ++l) {
     parents.push_back(robot.link_parent(static_cast<int>(l)));
   }
-  scene["robot"] = {{"plugin", assembly.robot.plugin},
-                    {"dof", robot.dof()},
-                    {"links", robot.link_names()},
-                    {"parents", parents},
-                    {"joints", robot.joint_names()}};
+  scene["robot"] = {{"plugin", assembly.robot.plugin}, {"dof", robot.dof()},
+                    {"links", robot.link_names()},     {"parents", parents},
+                    {"joints", robot.joint_names()},   {"visuals", impl_->visuals}};
   Json frames = Json::array();
   for (const FrameSpec& f : assembly.frames) frames.push_back({{"name", f.name}, {"link", f.link}});
   scene["frames"] = frames;
@@ -366,6 +494,14 @@ Json SceneSampler::sample(const VectorX& q, const std::vector<double>& slacks) {
     links.push_back(point(robot.link_pose(static_cast<int>(l)).translation()));
   }
   sample["links"] = links;
+  if (!s.visuals.empty()) {
+    Json rotations = Json::array();
+    for (std::size_t l = 0; l < robot.link_names().size(); ++l) {
+      const Eigen::Quaterniond r(robot.link_pose(static_cast<int>(l)).linear());
+      rotations.push_back({compact(r.x()), compact(r.y()), compact(r.z()), compact(r.w())});
+    }
+    sample["rotations"] = rotations;
+  }
   Json frame_states = Json::array();
   for (std::size_t k = 0; k < assembly.frames.size(); ++k) {
     const FrameState& state = s.errors.frame_state(static_cast<int>(k));
@@ -393,10 +529,50 @@ Json SceneSampler::sample(const VectorX& q, const std::vector<double>& slacks) {
   return sample;
 }
 
+Json SceneSampler::geometry(const VectorX& q) {
+  Impl& s = *impl_;
+  // Primitives of its own: tracing moves a primitive's warm-started state (follow_curve's
+  // closest point) far from where the samples' cycles leave it.
+  FixtureErrors errors(s.assembly, s.registry);
+  const Robot& robot = errors.robot();
+  Json out = Json::array();
+  if (!errors.evaluate(q, s.e)) {
+    for (std::size_t i = 0; i < s.assembly.fixtures.size(); ++i) out.push_back(nullptr);
+    return out;
+  }
+  // The robot's extent at q sets the scale of the trace.
+  Eigen::AlignedBox3d box;
+  for (std::size_t l = 0; l < robot.link_names().size(); ++l) {
+    box.extend(robot.link_pose(static_cast<int>(l)).translation());
+  }
+  const double extent = std::max(box.diagonal().norm(), 1e-3);
+  std::vector<FrameState> frames;
+  for (std::size_t k = 0; k < s.assembly.frames.size(); ++k) {
+    frames.push_back(errors.frame_state(static_cast<int>(k)));
+  }
+  for (std::size_t i = 0; i < s.assembly.fixtures.size(); ++i) {
+    const int index = static_cast<int>(i);
+    if (!errors.constrained(index)) {
+      out.push_back(nullptr);
+      continue;
+    }
+    // Straight for ten limits (or a twentieth of the robot), in steps of a fortieth of that.
+    const double straight = std::max(10.0 * errors.layout(index).limit, 0.05 * extent);
+    const std::vector<Vector3> points =
+        trace_zero_set(errors, index, frames[static_cast<std::size_t>(s.frame_of[i])],
+                       straight / 40.0, straight, 2.0 * extent);
+    Json line = Json::array();
+    for (const Vector3& p : points) line.push_back(point(p));
+    out.push_back(points.size() >= 2 ? line : Json(nullptr));
+  }
+  return out;
+}
+
 Json build_scene(const Assembly& assembly, const PluginRegistry& registry,
                  const std::optional<fs::path>& run_dir, const SceneOptions& options) {
   SceneSampler sampler(assembly, registry);
   Json scene = sampler.header(options.circle_points);
+  scene["geometry"] = sampler.geometry(sampler.initial_configuration());
   const std::vector<std::string>& joints = sampler.joint_names();
   if (!run_dir) {
     Json sample = sampler.sample(sampler.initial_configuration(), {});

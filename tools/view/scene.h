@@ -15,7 +15,9 @@
 ///
 /// Format (all lengths in m, base frame, `format` = "vfkit-view-1"):
 ///  - robot: {plugin, dof, links: [names], parents: [parent link id, -1 for the base],
-///    joints: [names]}
+///    joints: [names], visuals: [{link, type: box | cylinder | sphere | mesh, size, origin
+///    [x, y, z, qx, qy, qz, qw] in the link, color?, file (mesh)}]}: the URDF's visual
+///    geometry for the urdf plugin, else empty
 ///  - frames: [{name, link}]
 ///  - fixtures: [{name, primitive, frame, constrained, form, soft, unit, shape, dim,
 ///    hyperplanes, fit, preferred, limit, enforced: {inner, outer}, tolerance,
@@ -23,8 +25,10 @@
 ///    a list of error-space vertices (dim numbers each): a polygon in order (dim 2), the
 ///    vertices of a polyhedron (dim 3, the page takes their hull), one level (dim 1). Exact
 ///    regions (a circle, a ball) are sampled; `exact` says which.
+///  - geometry: [null | [[x, y, z]]] per fixture: where its error vanishes near q0 (the
+///    curve, the line, the shaft line through a port), traced on the primitive's error
 ///  - samples: [{cycle, t, status, q, links: [[x, y, z]] (link origins; null where the
-///    kinematics fail), frames: [[p (3), R
+///    kinematics fail), rotations: [[qx, qy, qz, qw]] (with visuals), frames: [[p (3), R
 ///    (9, column-major)]], fixtures: [null | {error, slack, kind: "length" | "angle", origin,
 ///    map: [column per error dimension], null: [vectors], axis (angle only)}]}]
 ///  - trajectory: {t, status, frames: [[[x, y, z]] per frame]} (every cycle, decimated to at
@@ -66,6 +70,10 @@ class SceneSampler {
   /// status); `slacks` (per fixture, NaN or missing: unknown) is reported beside the errors.
   /// links is null if the kinematics fail at q.
   Json sample(const VectorX& q, const std::vector<double>& slacks);
+  /// Where each fixture's error vanishes near the robot at q, as a polyline (base frame, m):
+  /// the curve, the line, the shaft line through a port, traced on the primitive's own error
+  /// (scene.cpp, trace_zero_set); null for a fixture without a two-dimensional length error.
+  Json geometry(const VectorX& q);
   /// The robot's joints, in the order of q.
   const std::vector<std::string>& joint_names() const noexcept;
   /// q0 as the controller starts from it.

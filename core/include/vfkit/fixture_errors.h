@@ -60,6 +60,12 @@ class FixtureErrors {
   const ErrorValue& linearisation(int index) const noexcept;
   /// The robot, at the q of the last evaluate().
   const Robot& robot() const noexcept;
+  /// The linearisation of constrained fixture `index` (as linearisation()) for its frame at
+  /// `state`, any state, not only one the robot reaches: what `vfkit view` follows to trace
+  /// where a fixture's error vanishes. Returns false if the fixture is unconstrained or its
+  /// primitive cannot compute its geometry there. The fixture's geometry then stays that of
+  /// `state` until the next evaluate(). Real-time safe.
+  bool linearise_at(int index, const FrameState& state, ErrorValue& value) noexcept;
   /// Measures fixture `index` in its moved geometry (fixture_pose.h) from now on. Real-time
   /// safe. The caller (Controller::set_fixture_pose) has checked the index.
   void set_pose(int index, const FixturePose& pose) noexcept;

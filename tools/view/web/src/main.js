@@ -12,6 +12,7 @@ const COLORS = {
   robot: 0x4a5568,
   joint: 0x1d3557,
   target: 0x6d597a,
+  geometry: 0x111111,
   trajectory: 0x457b9d,
   failure: 0xc1121f,
 };
@@ -157,6 +158,16 @@ function main(scene) {
     });
   }
 
+  // Each fixture's geometry, traced where its error vanishes near q0 (scene.h): the curve,
+  // the line, the shaft line through the port.
+  state.drawn.geometry = 0;
+  (scene.geometry || []).forEach((line) => {
+    if (!line || line.length < 2) return;
+    const g = new THREE.BufferGeometry().setFromPoints(line.map(v3));
+    world.add(new THREE.Line(g, lineMaterial(COLORS.geometry)));
+    state.drawn.geometry += 1;
+  });
+
   // Each fixture's target locus: where its error is zero, over the samples (the curve, the
   // port, the plane's foot points).
   scene.fixtures.forEach((f, i) => {
@@ -201,6 +212,31 @@ function main(scene) {
       live.add(mesh);
       links += 1;
     }
+    // The URDF's visual geometry (scene.h: robot.visuals), placed by each link's pose;
+    // translucent, so that the fixtures inside stay visible. Meshes are not drawn.
+    let visuals = 0, meshes = 0;
+    const rotations = sample.rotations || [];
+    for (const v of scene.robot.visuals || []) {
+      if (v.type === 'mesh') {
+        meshes += 1;
+        continue;
+      }
+      if (!pts[v.link] || !rotations[v.link]) continue;
+      let g;
+      if (v.type === 'box') g = new THREE.BoxGeometry(v.size[0], v.size[1], v.size[2]);
+      else if (v.type === 'cylinder') g = new THREE.CylinderGeometry(v.size[0], v.size[0], v.size[1], 24).rotateX(Math.PI / 2);
+      else if (v.type === 'sphere') g = new THREE.SphereGeometry(v.size[0], 24, 16);
+      else continue;
+      const colour = v.color ? new THREE.Color(v.color[0], v.color[1], v.color[2]) : new THREE.Color(0x9aa5b1);
+      const mesh = new THREE.Mesh(g, new THREE.MeshLambertMaterial({ color: colour, transparent: true, opacity: 0.55, depthWrite: false }));
+      const link = new THREE.Matrix4().compose(pts[v.link], new THREE.Quaternion(...rotations[v.link]), new THREE.Vector3(1, 1, 1));
+      const local = new THREE.Matrix4().compose(v3(v.origin), new THREE.Quaternion(v.origin[3], v.origin[4], v.origin[5], v.origin[6]), new THREE.Vector3(1, 1, 1));
+      mesh.applyMatrix4(link.multiply(local));
+      live.add(mesh);
+      visuals += 1;
+    }
+    state.drawn.visuals = visuals;
+    state.drawn.meshesNotDrawn = meshes;
     for (const p of pts) {
       const joint = new THREE.Mesh(new THREE.SphereGeometry(linkRadius * 1.4, 12, 8),
         new THREE.MeshLambertMaterial({ color: COLORS.joint }));
@@ -324,7 +360,7 @@ function main(scene) {
       b.expandByPoint(v3(m.origin));
     }
     if (b.isEmpty()) return null;
-    const margin = f.unit === 'rad' ? size * 0.1 : Math.max(6 * (f.limit || 0), size * 0.01);
+    const margin = f.unit === "rad" ? size * 0.1 : Math.max(2 * (f.limit || 0), size * 0.01);
     return b.expandByScalar(margin);
   }
   scene.fixtures.forEach((f, i) => {
