@@ -120,27 +120,41 @@ Json fixture_description(const FixtureSpec& spec, const FixtureLayout& layout, i
   return f;
 }
 
+// The inverse of one block of a linearisation, E = de/d(dp) or de/d(dw) (dim x 3): E^+ =
+// V_r S^-1 U' (the least motion giving each error, one column per error component) and the
+// unit vectors spanning null(E) (the motions the error does not see). False unless E has
+// full row rank (a smallest singular value above 1e-9 of the largest, or of 1).
+struct BlockInverse {
+  Eigen::Matrix<double, 3, Eigen::Dynamic> pinv;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> null;
+};
+
+bool invert_block(const ErrorValue& value, int dim, bool rotation, BlockInverse& out) {
+  const Eigen::MatrixXd E = value.de_ddx.block(0, rotation ? 3 : 0, dim, 3);
+  if (!E.allFinite()) return false;
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(E, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::VectorXd& sigma = svd.singularValues();
+  if (sigma.size() < dim || !(sigma[dim - 1] > 1e-9 * std::max(1.0, sigma[0]))) return false;
+  out.pinv = svd.matrixV().leftCols(dim) * sigma.head(dim).cwiseInverse().asDiagonal() *
+             svd.matrixU().transpose();
+  out.null = svd.matrixV().rightCols(3 - dim);
+  return true;
+}
+
 // The map that places fixture error space in the base frame at this sample (scene.h), from
 // the linearisation e(dx) = e0 + E dx on the block of dx the error's unit moves (dp or dw).
 // Null where that block does not have full row rank (the error does not see the motion).
 Json fixture_map(const FixtureLayout& layout, const ErrorValue& value, const FrameState& frame) {
   const int dim = layout.dim;
   const bool angle = layout.unit == RegionUnit::angle;
-  const Eigen::MatrixXd E = value.de_ddx.block(0, angle ? 3 : 0, dim, 3);
   const Eigen::VectorXd e0 = value.e.head(dim);
-  if (!E.allFinite() || !e0.allFinite()) return nullptr;
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(E, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::VectorXd& sigma = svd.singularValues();
-  if (sigma.size() < dim || !(sigma[dim - 1] > 1e-9 * std::max(1.0, sigma[0]))) return nullptr;
-  // E^+ = V_r S^-1 U': the least motion giving each error; V's other columns span null(E).
-  const Eigen::MatrixXd pinv = svd.matrixV().leftCols(dim) *
-                               sigma.head(dim).cwiseInverse().asDiagonal() *
-                               svd.matrixU().transpose();
-  const Vector3 to_zero = -pinv * e0;
+  BlockInverse inverse;
+  if (!e0.allFinite() || !invert_block(value, dim, angle, inverse)) return nullptr;
+  const Vector3 to_zero = -inverse.pinv * e0;
   Json map = Json::array();
-  for (int k = 0; k < dim; ++k) map.push_back(point(pinv.col(k)));
+  for (int k = 0; k < dim; ++k) map.push_back(point(inverse.pinv.col(k)));
   Json null = Json::array();
-  for (int k = dim; k < 3; ++k) null.push_back(point(svd.matrixV().col(k)));
+  for (int k = 0; k < 3 - dim; ++k) null.push_back(point(inverse.null.col(k)));
   Json m = {{"kind", angle ? "angle" : "length"}, {"map", map}, {"null", null}};
   if (!angle) {
     m["origin"] = point(frame.p_base + to_zero);
@@ -148,7 +162,7 @@ Json fixture_map(const FixtureLayout& layout, const ErrorValue& value, const Fra
     // The axis the error is blind to turning about (the constrained direction itself, for a
     // direction error), signed along the frame's z, and the rotation that zeroes the error.
     m["origin"] = point(frame.p_base);
-    Vector3 axis = dim < 3 ? Vector3(svd.matrixV().col(2)) : frame.axis();
+    Vector3 axis = dim < 3 ? Vector3(inverse.null.col(2 - dim)) : frame.axis();
     if (axis.dot(frame.axis()) < 0.0) axis = -axis;
     m["axis"] = point(axis);
     m["rotation"] = point(to_zero);
@@ -156,17 +170,13 @@ Json fixture_map(const FixtureLayout& layout, const ErrorValue& value, const Fra
   return m;
 }
 
-// The least motion of the frame's origin that zeroes a length error, E^+ (-e), on the dp block
-// of the linearisation, and the unit null direction of that block (dim 2), if it has full
-// row rank.
-bool zeroing_step(const ErrorValue& value, int dim, Vector3& step, Vector3& null) {
-  const Eigen::MatrixXd E = value.de_ddx.block(0, 0, dim, 3);
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(E, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::VectorXd& sigma = svd.singularValues();
-  if (!(sigma[dim - 1] > 1e-9 * std::max(1.0, sigma[0]))) return false;
-  step = -(svd.matrixV().leftCols(dim) * sigma.head(dim).cwiseInverse().asDiagonal() *
-           svd.matrixU().transpose() * value.e.head(dim));
-  null = svd.matrixV().col(2);
+// The least motion of the frame's origin that zeroes a two-dimensional length error,
+// E^+ (-e) on the dp block, and the unit null direction of that block.
+bool zeroing_step(const ErrorValue& value, Vector3& step, Vector3& null) {
+  BlockInverse inverse;
+  if (!value.e.head(2).allFinite() || !invert_block(value, 2, false, inverse)) return false;
+  step = -inverse.pinv * value.e.head(2);
+  null = inverse.null.col(0);
   return true;
 }
 
@@ -186,7 +196,7 @@ std::vector<Vector3> trace_zero_set(FixtureErrors& errors, int index, FrameState
   Vector3 move, null;
   // The start: the target, projected.
   for (int k = 0; k < 3; ++k) {
-    if (!errors.linearise_at(index, state, value) || !zeroing_step(value, 2, move, null)) {
+    if (!errors.linearise_at(index, state, value) || !zeroing_step(value, move, null)) {
       return out;
     }
     state.p_base += move;
@@ -202,7 +212,7 @@ std::vector<Vector3> trace_zero_set(FixtureErrors& errors, int index, FrameState
       state.p_base = x + step * d;
       bool ok = true;
       for (int k = 0; k < 2 && ok; ++k) {
-        ok = errors.linearise_at(index, state, value) && zeroing_step(value, 2, move, null);
+        ok = errors.linearise_at(index, state, value) && zeroing_step(value, move, null);
         if (ok) state.p_base += move;
       }
       const double advanced = (state.p_base - x).norm();
