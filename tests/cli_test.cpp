@@ -85,6 +85,36 @@ TEST(Cli, MissingFilesAndDirectoriesAreBadInputNotCrashes) {
   EXPECT_EQ(r.exit_code, 2);
 }
 
+TEST(CliView, ExportsOnePageAndRefusesWhatIsNotARun) {
+  if (vfkit("--help").out.find("  view") == std::string::npos) {
+    GTEST_SKIP() << "this vfkit was built without vfkit view";
+  }
+  const CliRun help = vfkit("view --help");
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.out.find("example:"), std::string::npos);
+  const std::string config = VFKIT_SOURCE_DIR "/configs/port_and_path.json";
+  const fs::path page =
+      fs::temp_directory_path() / ("vfkit_cli_view_" + std::to_string(::getpid()) + ".html");
+  CliRun r = vfkit("view " + config + " --export " + page.string());
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream in(page);
+  const std::string html((std::istreambuf_iterator<char>(in)), {});
+  fs::remove(page);
+  EXPECT_NE(html.find("<script id=\"vfkit-scene\""), std::string::npos);
+  EXPECT_EQ(html.find("src=\"app.js\""), std::string::npos);
+  r = vfkit("view " + config + " /tmp");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("/tmp: no trace.csv (expected the output folder of `vfkit run`)"),
+            std::string::npos)
+      << r.err;
+  r = vfkit("view " + config + " --port 70000");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--port: expected a port in [0, 65535]"), std::string::npos) << r.err;
+  r = vfkit("view /nonexistent.json");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("/nonexistent.json: no such file"), std::string::npos) << r.err;
+}
+
 TEST(Cli, QpSolveExitsWithTheSolvesOutcomeAndRefusesBadParams) {
   const std::string tiny = VFKIT_SOURCE_DIR "/tests/fuzz/corpus/qp_dump/tiny.json";
   CliRun r = vfkit("qp solve " + tiny);
