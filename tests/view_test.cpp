@@ -15,6 +15,7 @@
 #include <thread>
 
 #include <vfkit/errors.h>
+#include <vfkit/fixture_errors.h>
 #include <vfkit/fixture_layout.h>
 #include <vfkit/polytope.h>
 #include <boost/asio/connect.hpp>
@@ -22,7 +23,9 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 
+#include "allocation_counter.h"
 #include "http_server.h"
+#include "live_feed.h"
 #include "page.h"
 #include "scene.h"
 
@@ -318,6 +321,59 @@ TEST_F(SceneOfARun, ABadTraceIsAnErrorNamingTheFileAndTheLine) {
             file + ": no column q_" + sampler.joint_names()[0] +
                 ": the run is of another robot than arm.json");
   EXPECT_EQ(message("a,b\n1,2\n"), file + ": not a vfkit run trace (no time and status columns)");
+}
+
+TEST(LiveFeed, PublishAllocatesNothingAndDropsRatherThanWaitForTheReader) {
+  view::LiveFeed feed;
+  protocol::Command out;
+  EXPECT_EQ(feed.latest(out), 0u);
+  // A reader polling as fast as it can, on its own thread, while the loop publishes.
+  std::atomic<bool> done{false};
+  std::thread reader([&] {
+    protocol::Command seen;
+    while (!done.load()) (void)feed.latest(seen);
+  });
+  protocol::Command c;
+  c.dof = 7;
+  constexpr int kPublished = 100000;
+  std::uint64_t last_sequence = 0;
+  {
+    testing::AllocationScope scope;
+    for (int k = 1; k <= kPublished; ++k) {
+      c.sequence = static_cast<std::uint64_t>(k);
+      c.q_next[0] = 1e-3 * k;
+      feed.publish(c);
+    }
+    last_sequence = c.sequence;
+    EXPECT_EQ(scope.allocations(), 0u);
+  }
+  done = true;
+  reader.join();
+  // Every publish either landed or was dropped while the reader held the buffer; the last one
+  // that landed is whole (its q matches its sequence).
+  const std::uint64_t landed = feed.latest(out);
+  EXPECT_GE(landed, 1u);
+  EXPECT_LE(landed, static_cast<std::uint64_t>(kPublished));
+  EXPECT_LE(out.sequence, last_sequence);
+  EXPECT_DOUBLE_EQ(out.q_next[0], 1e-3 * static_cast<double>(out.sequence));
+}
+
+TEST(FixtureErrors, LineariseAtAllocatesNothing) {
+  const Assembly a = assembly();
+  FixtureErrors errors(a, registry());
+  std::vector<double> e(a.fixtures.size());
+  ASSERT_TRUE(errors.evaluate(Eigen::Vector2d(kQ1, kQ2), e));
+  FrameState state = errors.frame_state(0);
+  ErrorValue value;
+  testing::AllocationScope scope;
+  for (int k = 0; k < 100; ++k) {
+    state.p_base.x() += 1e-4;
+    EXPECT_TRUE(errors.linearise_at(1, state, value));
+  }
+  EXPECT_EQ(scope.allocations(), 0u);
+  // The line's error at the moved point: its distance to y = 0.05, z = 0.
+  EXPECT_NEAR(value.e.head(2).norm(), std::abs(state.p_base.y() - 0.05), 1e-12);
+  EXPECT_FALSE(errors.linearise_at(3, state, value));  // the user's input: unconstrained
 }
 
 // GET or POST `target` on the server at `port`: the status and the body.
