@@ -9,7 +9,9 @@ with --compare checks it against a `vfkit run` trace.csv (the largest joint diff
     build/bin/vfkit run configs/port_and_path.json --out run && \\
         tools/serve_scenario.py configs/port_and_path.json --compare run/trace.csv
 
-Profiles constant, ramp and piecewise (the `samples` profile is not read here).
+Profiles constant, ramp and piecewise (the `samples` profile is not read here). --pace sends
+each state on the period's clock (time.sleep: expect late states on a loaded machine), as a
+robot would; by default the next state goes as soon as the answer arrives.
 """
 
 import argparse
@@ -18,6 +20,7 @@ import json
 import math
 import os
 import sys
+import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "client", "python"))
 from vfkit_client import Client  # noqa: E402
@@ -54,6 +57,9 @@ def main():
     ap.add_argument("--duration", type=float, help="s (default: the scenario's)")
     ap.add_argument("--out", help="CSV of time, q, link and cycle status per cycle")
     ap.add_argument("--compare", help="a vfkit run trace.csv: print the largest |q - q_run|")
+    ap.add_argument("--pace", action="store_true",
+                    help="send state k at k periods after the first, as a robot would (default: "
+                         "as fast as the answers come)")
     args = ap.parse_args()
     doc = json.load(open(args.fixture))
     period = doc.get("period", 1e-3)
@@ -65,7 +71,10 @@ def main():
     host, port = args.server.rsplit(":", 1)
     client = Client((host, int(port)), timeout=1.0)
     rows, holds = [], 0
+    start = time.monotonic()
     for k in range(cycles):
+        if args.pace:
+            time.sleep(max(0.0, start + k * period - time.monotonic()))
         command = client.cycle(q, wrench_at(ks, k * period))
         link = command.link if command else "no_answer"
         rows.append([k * period] + list(q) + [link, command.cycle_status if command else ""])
