@@ -45,11 +45,10 @@ struct RunRecord {
 
 RunRecord run(const std::string& config, double duration = 0.0) {
   RunRecord r;
-  Assembly assembly = load_assembly(kConfigs / config);
-  // sqp's 1 ms cap (on the thread's CPU clock) is a real-time fail-safe; on a loaded test
-  // machine time charged to the thread without it computing (about one solve in 10^5 here,
-  // docs/benchmarks.md) would fail a cycle. These tests are about the fixtures' behaviour.
-  if (assembly.solver.plugin == "sqp") assembly.solver.params["max_time"] = 0.1;
+  // As the file says: sqp without a time cap unless the file sets one (its iteration cap bounds
+  // a solve), so that these tests of the fixtures' behaviour do not depend on the machine's
+  // speed or load.
+  const Assembly assembly = load_assembly(kConfigs / config);
   r.runner = std::make_unique<Runner>(assembly, registry(), duration);
   r.runner->run();
   r.summary = r.runner->summary();
@@ -423,9 +422,8 @@ TEST(ShippedConfigs, EveryOneValidatesAndRunsWithoutAFailureOrAHardViolation) {
     for (const auto& entry : fs::directory_iterator(dir)) {
       if (entry.path().extension() != ".json") continue;
       SCOPED_TRACE(entry.path().string());
-      Assembly assembly = load_assembly(entry.path());
+      const Assembly assembly = load_assembly(entry.path());
       if (assembly.scenario.is_null()) continue;
-      if (assembly.solver.plugin == "sqp") assembly.solver.params["max_time"] = 0.1;
       Runner runner(assembly, registry(), 0.3);
       runner.controller().check_initial_configuration();
       runner.run();
