@@ -43,14 +43,8 @@ LiveView::LiveView(const Assembly& assembly, const PluginRegistry& registry,
                    const std::string& address, std::uint16_t port)
     : impl_(std::make_unique<Impl>(assembly, registry)) {
   Impl& s = *impl_;
-  Json scene = s.sampler.header();
+  Json scene = s.sampler.scene_at_q0();
   scene["live"] = true;
-  scene["geometry"] = s.sampler.geometry(s.sampler.initial_configuration());
-  Json first = s.sampler.sample(s.sampler.initial_configuration(), {});
-  first["cycle"] = 0;
-  first["t"] = 0.0;
-  first["status"] = "q0";
-  scene["samples"] = Json::array({std::move(first)});
   s.server = std::make_unique<HttpServer>(address, port, scene.dump(), [&s] { return s.live(); });
   s.thread = std::thread([&s] { s.server->run(s.stop); });
 }

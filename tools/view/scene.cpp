@@ -578,20 +578,24 @@ Json SceneSampler::geometry(const VectorX& q) {
   return out;
 }
 
+Json SceneSampler::scene_at_q0(int circle_points) {
+  const VectorX q0 = initial_configuration();
+  Json scene = header(circle_points);
+  scene["geometry"] = geometry(q0);
+  Json sample = this->sample(q0, {});
+  sample["cycle"] = 0;
+  sample["t"] = 0.0;
+  sample["status"] = "q0";
+  scene["samples"] = Json::array({std::move(sample)});
+  return scene;
+}
+
 Json build_scene(const Assembly& assembly, const PluginRegistry& registry,
                  const std::optional<fs::path>& run_dir, const SceneOptions& options) {
   SceneSampler sampler(assembly, registry);
-  Json scene = sampler.header(options.circle_points);
-  scene["geometry"] = sampler.geometry(sampler.initial_configuration());
+  Json scene = sampler.scene_at_q0(options.circle_points);
+  if (!run_dir) return scene;
   const std::vector<std::string>& joints = sampler.joint_names();
-  if (!run_dir) {
-    Json sample = sampler.sample(sampler.initial_configuration(), {});
-    sample["cycle"] = 0;
-    sample["t"] = 0.0;
-    sample["status"] = "q0";
-    scene["samples"] = Json::array({std::move(sample)});
-    return scene;
-  }
 
   const fs::path trace_file = *run_dir / "trace.csv";
   const Trace trace = read_trace(trace_file);

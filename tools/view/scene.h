@@ -74,6 +74,9 @@ class SceneSampler {
   /// the curve, the line, the shaft line through a port, traced on the primitive's own error
   /// (scene.cpp, trace_zero_set); null for a fixture without a two-dimensional length error.
   Json geometry(const VectorX& q);
+  /// The scene of the robot at q0: the header, the geometry and one sample (cycle 0, status
+  /// "q0"), what build_scene gives without a run and the first picture of a live view.
+  Json scene_at_q0(int circle_points = SceneOptions{}.circle_points);
   /// The robot's joints, in the order of q.
   const std::vector<std::string>& joint_names() const noexcept;
   /// q0 as the controller starts from it.
