@@ -73,7 +73,7 @@ vfkit_core_test(primitives_integration_test
 vfkit_core_test(soft_stiffness_test LINK vfkit_test_support
   DEPENDS planar_nlink urdf stay_above_plane port follow_input qp sqp)
 
-vfkit_core_test(fixture_pose_test LINK vfkit_test_support
+vfkit_core_test(fixture_pose_test LINK vfkit::sim vfkit_test_support
   DEPENDS planar_nlink stay_on_point stay_above_plane follow_input qp sqp steady_hand follow_curve port)
 
 # vfkit serve: the protocol, the failure policy, the link over loopback (label `serve`).
@@ -82,7 +82,7 @@ vfkit_core_test(serve_session_test LINK vfkit_test_support DEPENDS planar_nlink 
 # vfkit view (tools/view): the scene, the server and the exported page; the page itself in
 # Chromium (label browser: skipped, exit 77, when Chromium or playwright-core is absent).
 if(VFKIT_HAVE_VIEW)
-  vfkit_core_test(view_test LINK vfkit_view vfkit_test_support Boost::headers Threads::Threads
+  vfkit_core_test(view_test LINK vfkit_view vfkit::sim vfkit_test_support Boost::headers Threads::Threads
     DEPENDS planar_nlink stay_on_point move_along_line stay_above_plane follow_input qp)
   set(vfkit_browser_dir ${PROJECT_BINARY_DIR}/browser_test)
   add_test(NAME view_browser_run_setup

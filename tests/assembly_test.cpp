@@ -49,11 +49,12 @@ TEST(Assembly, ParsesEveryEntryWithDefaults) {
   EXPECT_EQ(a.frames[1].type, "closest_point");
   EXPECT_EQ(a.frames[1].segment, (std::vector<double>{-0.1, 0.0}));
   ASSERT_EQ(a.fixtures.size(), 2u);
-  EXPECT_EQ(a.fixtures[0].constraint.form, "linear");
-  EXPECT_TRUE(a.fixtures[0].constraint.soft());
+  ASSERT_TRUE(a.fixtures[0].constraint);
+  EXPECT_EQ(a.fixtures[0].constraint->form, ConstraintForm::linear);
+  EXPECT_TRUE(a.fixtures[0].constraint->soft());
   EXPECT_EQ(a.fixtures[1].name, "fixture1");
   EXPECT_EQ(a.fixtures[1].weight, 2.0);
-  EXPECT_TRUE(a.fixtures[1].constraint.form.empty());
+  EXPECT_FALSE(a.fixtures[1].constraint) << "no constraint entry: objective only";
   EXPECT_EQ(a.input.force_gain, 0.02);
   EXPECT_EQ(a.input.torque_gain, 0.1);
   EXPECT_EQ(a.period, 0.002);
@@ -65,8 +66,9 @@ TEST(Assembly, LimitDefaultsToPreferredMakingAStrictlyHardConstraint) {
   d["fixtures"][0]["constraint"].erase("limit");
   d["fixtures"][0]["constraint"].erase("slack_weight");
   const Assembly a = parse_assembly(d, "/configs", "port.json");
-  EXPECT_EQ(a.fixtures[0].constraint.limit, 0.001);
-  EXPECT_FALSE(a.fixtures[0].constraint.soft());
+  EXPECT_FALSE(a.fixtures[0].constraint->limit);
+  EXPECT_EQ(a.fixtures[0].constraint->outer(), 0.001);
+  EXPECT_FALSE(a.fixtures[0].constraint->soft());
 }
 
 struct BadCase {
@@ -140,10 +142,14 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"/bounds/max_joint_step/0", -0.1,
                 "port.json: bounds.max_joint_step[0]: expected a positive number, got -0.1"},
         BadCase{"/period", 0, "port.json: period: expected a number in (0, 10], got 0"},
-        BadCase{"/scenario", 5, "port.json: scenario: expected an object, got number"},
+        BadCase{"/scenario", Json::object(),
+                "port.json: scenario: unknown key (known: name, description, robot, frames, "
+                "fixtures, solver, input, bounds, period, regularization; sections of the "
+                "libraries loaded: none)"},
         BadCase{"/solvr", Json::object(),
                 "port.json: solvr: unknown key (known: name, description, robot, frames, "
-                "fixtures, solver, input, bounds, period, regularization, scenario)"}));
+                "fixtures, solver, input, bounds, period, regularization; sections of the "
+                "libraries loaded: none)"}));
 
 class JsonFile : public ::testing::Test {
  protected:

@@ -329,17 +329,20 @@ TEST(Controller, AnAssemblyEditedInCppIsCheckedAgainWhenTheControllerIsBuilt) {
             "test.json: input.frame: unknown frame 'hand' (frames: tip)");
   EXPECT_EQ(error_after([](Assembly& a) { a.fixtures[1].weight = std::nan(""); }),
             "test.json: fixtures[1].weight: expected a number in [0, 1000000000], got nan");
-  EXPECT_EQ(error_after([](Assembly& a) { a.fixtures[0].constraint.hyperplanes = 1000; }),
+  EXPECT_EQ(error_after([](Assembly& a) { a.fixtures[0].constraint->hyperplanes = 1000; }),
             "test.json: fixtures[0].constraint.hyperplanes: expected an integer in [3, 256], got "
             "1000");
-  EXPECT_EQ(error_after([](Assembly& a) { a.fixtures[0].constraint.form = "Linear"; }),
-            "test.json: fixtures[0].constraint.form: expected one of linear, nonlinear, got "
-            "'Linear'");
+  EXPECT_EQ(error_after([](Assembly& a) { a.fixtures[0].constraint->form = ConstraintForm::none; }),
+            "test.json: fixtures[0].constraint.form: expected one of: linear, nonlinear; got none");
+  EXPECT_EQ(error_after([](Assembly& a) { a.fixtures[0].constraint->tolerance = -1.0; }),
+            "test.json: fixtures[0].constraint.tolerance: expected a number in [0, 1], got -1.0");
+  EXPECT_EQ(error_after([](Assembly& a) { a.fixtures[0].primitive.clear(); }),
+            "test.json: fixtures[0].primitive: expected a non-empty string");
   // A band with no stiffness, and a limit inside the preferred region.
-  EXPECT_EQ(error_after([](Assembly& a) { a.fixtures[0].constraint.limit = 0.002; }),
+  EXPECT_EQ(error_after([](Assembly& a) { a.fixtures[0].constraint->limit = 0.002; }),
             "test.json: fixtures[0].constraint.stiffness: a soft constraint (limit > "
             "preferred) needs a positive stiffness (N/m or N m/rad) or slack_weight");
-  EXPECT_EQ(error_after([](Assembly& a) { a.fixtures[0].constraint.limit = -1.0; }),
+  EXPECT_EQ(error_after([](Assembly& a) { a.fixtures[0].constraint->limit = -1.0; }),
             "test.json: fixtures[0].constraint.limit: expected a number >= preferred (0.001), "
             "got -1");
   EXPECT_EQ(error_after([](Assembly& a) { a.fixtures[1].name = "point"; }),

@@ -78,7 +78,7 @@ TEST(FixtureErrors, EnforcedBoundaryIsTheLimitOrTheCircumscribedPolytopesCircumr
   FixtureErrors by_default(inscribed, registry);
   EXPECT_DOUBLE_EQ(by_default.enforced(1), 0.3) << "the inscribed 8-gon never passes the limit";
   Assembly circumscribed = assembly();
-  circumscribed.fixtures[1].constraint.polytope = "circumscribed";
+  circumscribed.fixtures[1].constraint->polytope = PolytopeFit::circumscribed;
   FixtureErrors truth(circumscribed, registry);
   EXPECT_TRUE(truth.constrained(0) && truth.constrained(1) && truth.constrained(2));
   EXPECT_FALSE(truth.constrained(3));

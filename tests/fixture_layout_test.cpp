@@ -14,9 +14,9 @@
 namespace vfkit {
 namespace {
 
-ConstraintSpec linear(int hyperplanes, double preferred, double limit, const char* fit) {
+ConstraintSpec linear(int hyperplanes, double preferred, double limit, PolytopeFit fit) {
   ConstraintSpec c;
-  c.form = "linear";
+  c.form = ConstraintForm::linear;
   c.hyperplanes = hyperplanes;
   c.preferred = preferred;
   c.limit = limit;
@@ -53,8 +53,8 @@ TEST(FixtureLayout, TheInscribedPolytopeNeverReachesPastTheLimitForAnyN) {
   const double limit = 0.004, preferred = 0.001;
   for (ErrorShape shape : {ErrorShape::polygon, ErrorShape::sphere}) {
     for (int n = shape == ErrorShape::polygon ? 3 : 4; n <= 64; ++n) {
-      const FixtureLayout f =
-          make_fixture_layout(linear(n, preferred, limit, "inscribed"), shape, RegionUnit::length);
+      const FixtureLayout f = make_fixture_layout(
+          linear(n, preferred, limit, PolytopeFit::inscribed), shape, RegionUnit::length);
       ASSERT_EQ(f.rows, n);
       const double h_limit = f.level(limit), h_preferred = f.level(preferred);
       const double reach = sampled_reach(f, h_limit, rng);
@@ -78,7 +78,7 @@ TEST(FixtureLayout, TheCircumscribedPolytopeReproducesThePapersOvershoot) {
   std::mt19937 rng(4);
   const double limit = 0.004;
   for (int n = 3; n <= 64; ++n) {
-    const FixtureLayout f = make_fixture_layout(linear(n, limit, limit, "circumscribed"),
+    const FixtureLayout f = make_fixture_layout(linear(n, limit, limit, PolytopeFit::circumscribed),
                                                 ErrorShape::polygon, RegionUnit::length);
     EXPECT_DOUBLE_EQ(f.level(limit), limit);  // every edge touches the circle
     EXPECT_NEAR(f.enforced_limit.outer, limit / std::cos(std::numbers::pi / n), 1e-15) << n;
@@ -86,20 +86,20 @@ TEST(FixtureLayout, TheCircumscribedPolytopeReproducesThePapersOvershoot) {
     EXPECT_GT(sampled_reach(f, f.level(limit), rng), limit) << "corners past the limit, N = " << n;
   }
   // The 16-face ball: corners 29 % past the limit.
-  const FixtureLayout ball = make_fixture_layout(linear(16, limit, limit, "circumscribed"),
-                                                 ErrorShape::sphere, RegionUnit::length);
+  const FixtureLayout ball = make_fixture_layout(
+      linear(16, limit, limit, PolytopeFit::circumscribed), ErrorShape::sphere, RegionUnit::length);
   EXPECT_GT(ball.enforced_limit.outer, 1.25 * limit);
   EXPECT_LE(sampled_reach(ball, limit, rng), ball.enforced_limit.outer * (1 + 1e-12));
 }
 
 TEST(FixtureLayout, ExactRegionsAndHalfSpacesAreEnforcedAsWritten) {
-  ConstraintSpec c = linear(16, -0.001, 0.002, "inscribed");
+  ConstraintSpec c = linear(16, -0.001, 0.002, PolytopeFit::inscribed);
   const FixtureLayout plane = make_fixture_layout(c, ErrorShape::halfspace, RegionUnit::length);
   EXPECT_EQ(plane.rows, 1);
   EXPECT_DOUBLE_EQ(plane.level(0.002), 0.002);
   EXPECT_DOUBLE_EQ(plane.enforced_limit.inner, 0.002);
   EXPECT_DOUBLE_EQ(plane.enforced_limit.outer, 0.002);
-  c.form = "nonlinear";
+  c.form = ConstraintForm::nonlinear;
   c.preferred = 0.001;
   const FixtureLayout ball = make_fixture_layout(c, ErrorShape::sphere, RegionUnit::angle);
   EXPECT_EQ(ball.rows, 1);
@@ -112,11 +112,15 @@ TEST(FixtureLayout, ExactRegionsAndHalfSpacesAreEnforcedAsWritten) {
 }
 
 TEST(FixtureLayout, AnObjectiveOnlyPrimitiveRefusesAConstraint) {
-  EXPECT_THROW(make_fixture_layout(linear(16, 0.001, 0.001, "inscribed"), ErrorShape::none,
-                                   RegionUnit::length),
+  EXPECT_THROW(make_fixture_layout(linear(16, 0.001, 0.001, PolytopeFit::inscribed),
+                                   ErrorShape::none, RegionUnit::length),
                InputError);
-  ConstraintSpec none;
-  EXPECT_FALSE(make_fixture_layout(none, ErrorShape::none, RegionUnit::length).constrained());
+  EXPECT_FALSE(
+      make_fixture_layout(std::nullopt, ErrorShape::none, RegionUnit::length).constrained());
+  ConstraintSpec disc = linear(16, -0.001, -0.001, PolytopeFit::inscribed);
+  EXPECT_THROW(make_fixture_layout(disc, ErrorShape::polygon, RegionUnit::length), InputError)
+      << "a negative radius is a margin only for a half-space";
+  EXPECT_NO_THROW(make_fixture_layout(disc, ErrorShape::halfspace, RegionUnit::length));
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include <vfkit/controller.h>
+#include <vfkit/runner.h>
 
 #include "allocation_counter.h"
 
@@ -184,6 +185,7 @@ TEST(FixturePose, BadPosesAreRefusedAndTheIdentityIsNotAMove) {
 
 TEST(FixturePose, AFixtureOnAClosestPointFrameCannotMove) {
   PluginRegistry registry;
+  register_assembly_section(kScenarioKey);  // the file's simulated user, unused here
   Controller c(load_assembly(std::string(VFKIT_SOURCE_DIR) + "/configs/port_and_path.json"),
                registry);
   const FixturePose pose = pose_of(test_pose());

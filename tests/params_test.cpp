@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <optional>
+
 #include <vfkit/params.h>
 
 namespace vfkit {
@@ -114,6 +117,85 @@ TEST(ParamSchema, InfosCarryDefaultsUnitsAndRanges) {
   EXPECT_EQ(infos[3].default_value, Json::parse("[0.0, 0.0, 1.0]"));
   ASSERT_EQ(infos[5].fields.size(), 2u);
   EXPECT_EQ(infos[5].fields[0].range_text(), "one of: revolute, prismatic");
+}
+
+enum class Fit { inner, outer, unnamed };
+const char* to_string(Fit f) {
+  return f == Fit::inner ? "inner" : f == Fit::outer ? "outer" : "unnamed";
+}
+
+struct Typed {
+  Fit fit = Fit::outer;
+  std::optional<double> limit;
+  std::optional<Joint> joint;
+  Joint base;
+  static void describe(ParamSchema<Typed>& s) {
+    s.choice("fit", &Typed::fit, {{"inner", Fit::inner}, {"outer", Fit::outer}},
+             {.description = "fit"});
+    s.add("limit", &Typed::limit, {.unit = "m", .description = "limit", .min = 0.0});
+    s.object("joint", &Typed::joint, {.description = "an optional joint"});
+    s.object("base", &Typed::base, {.description = "a joint"});
+  }
+};
+
+TEST(ParamSchema, ReadsEnumerationsAndOptionalEntries) {
+  const ParamSchema<Typed> schema;
+  const Typed absent = schema.read(Json::object());
+  EXPECT_EQ(absent.fit, Fit::outer);
+  EXPECT_FALSE(absent.limit);
+  EXPECT_FALSE(absent.joint);
+  const Typed given =
+      schema.read(Json::parse(R"({"fit": "inner", "limit": 0.5, "joint": {"type": "prismatic"}})"));
+  EXPECT_EQ(given.fit, Fit::inner);
+  EXPECT_EQ(given.limit, 0.5);
+  ASSERT_TRUE(given.joint);
+  EXPECT_EQ(given.joint->type, "prismatic");
+  EXPECT_EQ(schema.infos()[0].default_value, Json("outer")) << "the default's word, listed";
+  EXPECT_TRUE(schema.infos()[1].default_value.is_null()) << "an optional has no default";
+  try {
+    schema.read(Json::parse(R"({"fit": "middle"})"));
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "fit: expected one of: inner, outer; got \"middle\"");
+  }
+}
+
+// check() holds a struct built in code to the rules a file is read by, with the same paths.
+TEST(ParamSchema, ChecksAStructBuiltInCodeByTheRulesOfTheFile) {
+  auto error_of = [](auto edit) {
+    Typed t;
+    edit(t);
+    try {
+      ParamSchema<Typed>().check(t);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(error_of([](Typed&) {}), "no error");
+  EXPECT_EQ(error_of([](Typed& t) { t.fit = Fit::unnamed; }),
+            "fit: expected one of: inner, outer; got unnamed")
+      << "a value without a word is refused (shown by its to_string)";
+  EXPECT_EQ(error_of([](Typed& t) { t.limit = -1.0; }),
+            "limit: expected a non-negative number, got -1.0");
+  EXPECT_EQ(error_of([](Typed& t) { t.limit = std::nan(""); }),
+            "limit: expected a non-negative number, got nan");
+  EXPECT_EQ(error_of([](Typed& t) { t.joint = Joint{.type = "hinge"}; }),
+            "joint.type: expected one of: revolute, prismatic; got \"hinge\"");
+  EXPECT_EQ(error_of([](Typed& t) { t.base.length = 0.0; }),
+            "base.length: expected a positive number, got 0.0");
+  Example e;
+  e.joints.resize(2);
+  e.joints[1].length = -1.0;
+  try {
+    ParamSchema<Example>().check(e);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& error) {
+    EXPECT_STREQ(error.what(), "joints[1].length: expected a positive number, got -1.0");
+  }
+  e.joints[1].length = 1.0;
+  e.gains = {1, 2, 3, 4};
+  EXPECT_THROW(ParamSchema<Example>().check(e), InputError) << "at most 3 gains";
 }
 
 TEST(InputError, ComposesFileAndNestedPaths) {

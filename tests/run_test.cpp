@@ -90,6 +90,18 @@ std::string scenario_error(
   return "no error";
 }
 
+TEST(Scenario, IsASectionOfTheFileThatThisLibraryRegistersAndChecks) {
+  // This program links vfkit::sim, so the core keeps the entry, unread...
+  const Assembly a = with_scenario(
+      {{"duration", 2.0}, {"force", {{"profile", "constant"}, {"wrench", {1, 0, 0, 0, 0, 0}}}}},
+      std::filesystem::temp_directory_path() / "vfkit_run_test");
+  ASSERT_EQ(a.sections.count(kScenarioKey), 1u);
+  EXPECT_EQ(a.sections.at(kScenarioKey).at("duration"), 2.0);
+  EXPECT_EQ(parse_scenario(a).duration, 2.0);
+  // ...and the runner checks it.
+  EXPECT_EQ(scenario_error(5), "bad.json: scenario: expected an object of parameters, got 5");
+}
+
 TEST(Scenario, UnknownProfileIsAPathQualifiedError) {
   EXPECT_EQ(scenario_error({{"duration", 1.0}, {"force", {{"profile", "sine"}}}}),
             "bad.json: scenario.force.profile: expected one of: constant, ramp, piecewise, "
@@ -423,7 +435,7 @@ TEST(ShippedConfigs, EveryOneValidatesAndRunsWithoutAFailureOrAHardViolation) {
       if (entry.path().extension() != ".json") continue;
       SCOPED_TRACE(entry.path().string());
       const Assembly assembly = load_assembly(entry.path());
-      if (assembly.scenario.is_null()) continue;
+      if (!assembly.sections.count(kScenarioKey)) continue;
       Runner runner(assembly, registry(), 0.3);
       runner.controller().check_initial_configuration();
       runner.run();

@@ -71,12 +71,13 @@ TEST(Soak, PortAndPathOverAMillionCyclesNoDriftNoGrowthNoAllocation) {
   // circumscribed one's at the limit times 1 / cos(pi / N).
   std::vector<double> enforced;
   for (int i : constrained) {
-    const ConstraintSpec& c = assembly.fixtures[static_cast<std::size_t>(i)].constraint;
-    ASSERT_EQ(c.form, "linear");
+    const ConstraintSpec& c = *assembly.fixtures[static_cast<std::size_t>(i)].constraint;
+    ASSERT_EQ(c.form, ConstraintForm::linear);
     ASSERT_EQ(truth.shape(i), ErrorShape::polygon);
-    const double limit = std::max(c.limit, c.preferred);
-    enforced.push_back(
-        c.polytope == "circumscribed" ? limit / std::cos(std::numbers::pi / c.hyperplanes) : limit);
+    const double limit = c.outer();
+    enforced.push_back(c.polytope == PolytopeFit::circumscribed
+                           ? limit / std::cos(std::numbers::pi / c.hyperplanes)
+                           : limit);
     EXPECT_NEAR(truth.enforced(i), enforced.back(), 1e-15);
   }
   std::vector<double> all_errors(static_cast<std::size_t>(truth.size()));

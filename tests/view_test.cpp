@@ -18,6 +18,7 @@
 #include <vfkit/fixture_errors.h>
 #include <vfkit/fixture_layout.h>
 #include <vfkit/polytope.h>
+#include <vfkit/runner.h>
 #include <boost/asio/connect.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/beast/core.hpp>
@@ -86,7 +87,8 @@ PluginRegistry& registry() {
 
 TEST(Polytope, A16GonHasItsVerticesOnTheCircumcircleInOrderEachOnTwoFaces) {
   const FixtureLayout layout = make_fixture_layout(
-      ConstraintSpec{.form = "linear", .hyperplanes = 16, .preferred = 1.0, .limit = 1.0},
+      ConstraintSpec{
+          .form = ConstraintForm::linear, .hyperplanes = 16, .preferred = 1.0, .limit = {}},
       ErrorShape::polygon, RegionUnit::length);
   const double h = 0.3;
   const std::vector<Vector3> v = view::polytope_vertices(layout.normals, 2, h);
@@ -172,6 +174,7 @@ TEST(Scene, PlacesEachFixturesErrorSpaceAtItsClosedFormTarget) {
 TEST(Scene, TracesThePapersSinusoidAndTheShaftLineThroughThePort) {
   // configs/port_and_path.json: the sinusoid c(s) = (s, A sin(2 pi s / lambda), 0) for s in
   // [start, end] (follow_curve's defaults), and the port at (0, 0, 0.03).
+  register_assembly_section(kScenarioKey);  // the file's simulated user, unused here
   const Assembly a = load_assembly(fs::path(VFKIT_SOURCE_DIR) / "configs/port_and_path.json");
   const Json scene = view::build_scene(a, registry(), std::nullopt);
   const Json& path = scene["geometry"][0];

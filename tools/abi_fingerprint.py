@@ -62,7 +62,7 @@ def closure(include_dir):
             continue
         seen.add(name)
         text = (include_dir / name).read_text()
-        todo += re.findall(r'#include\s*[<"]vfkit/([a-z_]+\.h)[>"]', text)
+        todo += re.findall(r'#include\s*[<"]vfkit/([a-z_/]+\.h)[>"]', text)
     return sorted(seen)
 
 

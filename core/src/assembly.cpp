@@ -4,6 +4,7 @@
 #include <fstream>
 #include <iomanip>
 #include <limits>
+#include <mutex>
 #include <set>
 #include <sstream>
 
@@ -58,8 +59,32 @@ void FrameSpec::describe(ParamSchema<FrameSpec>& s) {
          .max_items = 2});
 }
 
+const char* to_string(ConstraintForm form) noexcept {
+  switch (form) {
+    case ConstraintForm::none:
+      return "none";
+    case ConstraintForm::linear:
+      return "linear";
+    case ConstraintForm::nonlinear:
+      return "nonlinear";
+  }
+  return "unknown";
+}
+
+std::optional<ConstraintForm> constraint_form(const std::string& word) noexcept {
+  for (ConstraintForm form : {ConstraintForm::linear, ConstraintForm::nonlinear}) {
+    if (word == to_string(form)) return form;
+  }
+  return std::nullopt;
+}
+
+const char* to_string(PolytopeFit fit) noexcept {
+  return fit == PolytopeFit::inscribed ? "inscribed" : "circumscribed";
+}
+
 void ConstraintSpec::describe(ParamSchema<ConstraintSpec>& s) {
-  s.choice("form", &ConstraintSpec::form, {"linear", "nonlinear"},
+  s.choice("form", &ConstraintSpec::form,
+           {{"linear", ConstraintForm::linear}, {"nonlinear", ConstraintForm::nonlinear}},
            {.description = "linear: N hyperplanes (a QP); nonlinear: the exact constraint "
                            "(needs a nonlinear solver)",
             .required = true});
@@ -89,7 +114,8 @@ void ConstraintSpec::describe(ParamSchema<ConstraintSpec>& s) {
                         "to the user at any period and in either form (instead of slack_weight)",
          .min = 0.0,
          .max = kMaxStiffness});
-  s.choice("polytope", &ConstraintSpec::polytope, {"inscribed", "circumscribed"},
+  s.choice("polytope", &ConstraintSpec::polytope,
+           {{"inscribed", PolytopeFit::inscribed}, {"circumscribed", PolytopeFit::circumscribed}},
            {.description = "linear form: inscribed, the N hyperplanes lie inside the region "
                            "(never past limit); circumscribed, they touch it from outside (the "
                            "paper's Figure 3: corners past limit by 1/cos(pi/N) for a polygon)"});
@@ -174,7 +200,6 @@ void Assembly::describe(ParamSchema<Assembly>& s) {
                         "convex for redundant robots; c is the objective's largest diagonal "
                         "entry (at least 1), so lambda is relative to the fixture weights",
          .min = 0.0});
-  s.add("scenario", &Assembly::scenario, {.description = "the simulated user for `vfkit run`"});
 }
 
 namespace {
@@ -257,21 +282,60 @@ std::string indexed(const char* array, std::size_t i) {
   return std::string(array) + "[" + std::to_string(i) + "]";
 }
 
-// What a file leaves out and the parser fills in: fixture names, a hard limit (= preferred).
-void complete_assembly(Assembly& a, const Json& document) {
-  for (std::size_t i = 0; i < a.fixtures.size(); ++i) {
-    FixtureSpec& x = a.fixtures[i];
-    if (x.name.empty()) x.name = "fixture" + std::to_string(i);
-    if (x.constraint.form.empty()) continue;
-    if (!document["fixtures"][i]["constraint"].contains("limit")) {
-      x.constraint.limit = x.constraint.preferred;
+// The keys of register_assembly_section(). Guarded: libraries may load on any thread.
+struct SectionRegistry {
+  std::mutex mutex;
+  std::set<std::string> keys;
+};
+SectionRegistry& section_registry() {
+  static SectionRegistry registry;
+  return registry;
+}
+
+// Moves the registered sections of `document` into `sections` and returns the rest, the
+// core's. A key that is neither is refused here, with the sections in the list of known keys:
+// a program that does not load the library of a section sees that it lacks one.
+Json split_sections(const Json& document, const std::vector<ParamInfo>& core_keys,
+                    std::map<std::string, Json>& sections) {
+  SectionRegistry& registry = section_registry();
+  const std::lock_guard<std::mutex> lock(registry.mutex);
+  Json core = Json::object();
+  for (auto it = document.begin(); it != document.end(); ++it) {
+    if (registry.keys.count(it.key())) {
+      sections[it.key()] = it.value();
+      continue;
     }
+    bool known = false;
+    for (const ParamInfo& info : core_keys) known = known || info.name == it.key();
+    if (!known) {
+      std::string list;
+      for (const ParamInfo& info : core_keys) list += (list.empty() ? "" : ", ") + info.name;
+      std::string loaded;
+      for (const std::string& key : registry.keys) loaded += (loaded.empty() ? "" : ", ") + key;
+      throw InputError(it.key().empty() ? std::string("\"\"") : it.key(),
+                       "unknown key (known: " + list + "; sections of the libraries loaded: " +
+                           (loaded.empty() ? "none" : loaded) + ")");
+    }
+    core[it.key()] = it.value();
+  }
+  return core;
+}
+
+// What a file leaves out and the parser fills in: fixture names.
+void complete_assembly(Assembly& a) {
+  for (std::size_t i = 0; i < a.fixtures.size(); ++i) {
+    if (a.fixtures[i].name.empty()) a.fixtures[i].name = "fixture" + std::to_string(i);
   }
 }
 
 }  // namespace
 
 void check_assembly(const Assembly& a) {
+  // The ranges and choices of every entry, as describe() declares them, for an Assembly
+  // built in code (a parsed one has passed them already).
+  static const ParamSchema<Assembly> schema;
+  schema.check(a);
+
   std::set<std::string> frame_names;
   for (std::size_t i = 0; i < a.frames.size(); ++i) {
     const FrameSpec& f = a.frames[i];
@@ -287,14 +351,6 @@ void check_assembly(const Assembly& a) {
     for (const FrameSpec& f : a.frames) list += (list.empty() ? "" : ", ") + f.name;
     return list;
   };
-  // In the words of the schema's own range messages.
-  auto number = [](const char* expected, double got, double max = 0.0) {
-    std::ostringstream msg;
-    msg << "expected " << expected;
-    if (max > 0.0) msg << std::setprecision(12) << max << "]" << std::setprecision(6);
-    msg << ", got " << got;
-    return msg.str();
-  };
   std::set<std::string> fixture_names;
   for (std::size_t i = 0; i < a.fixtures.size(); ++i) {
     const FixtureSpec& x = a.fixtures[i];
@@ -306,43 +362,12 @@ void check_assembly(const Assembly& a) {
       throw InputError(path + ".frame",
                        "unknown frame '" + x.frame + "' (frames: " + frame_list() + ")");
     }
-    // The parser's ranges, again for an Assembly that skipped it (NaN fails every test).
-    if (!(x.weight >= 0.0 && x.weight <= kMaxFixtureWeight)) {
-      throw InputError(path + ".weight", number("a number in [0, ", x.weight, kMaxFixtureWeight));
-    }
-    const ConstraintSpec& c = x.constraint;
-    if (c.form.empty()) continue;
-    if (c.form != "linear" && c.form != "nonlinear") {
-      throw InputError(path + ".constraint.form",
-                       "expected one of linear, nonlinear, got '" + c.form + "'");
-    }
-    if (c.form == "linear" && !(c.hyperplanes >= 3 && c.hyperplanes <= 256)) {
-      throw InputError(path + ".constraint.hyperplanes",
-                       number("an integer in [3, 256]", c.hyperplanes));
-    }
-    if (!std::isfinite(c.preferred)) {
-      throw InputError(path + ".constraint.preferred", number("a finite number", c.preferred));
-    }
-    if (!(c.limit >= c.preferred) || !std::isfinite(c.limit)) {
+    if (!x.constraint) continue;
+    const ConstraintSpec& c = *x.constraint;
+    if (c.limit && !(*c.limit >= c.preferred)) {
       std::ostringstream msg;
-      msg << "expected a number >= preferred (" << c.preferred << "), got " << c.limit;
+      msg << "expected a number >= preferred (" << c.preferred << "), got " << *c.limit;
       throw InputError(path + ".constraint.limit", msg.str());
-    }
-    if (!(c.slack_weight >= 0.0 && c.slack_weight <= kMaxSlackWeight)) {
-      throw InputError(path + ".constraint.slack_weight",
-                       number("a number in [0, ", c.slack_weight, kMaxSlackWeight));
-    }
-    if (c.polytope != "inscribed" && c.polytope != "circumscribed") {
-      throw InputError(path + ".constraint.polytope",
-                       "expected one of inscribed, circumscribed, got '" + c.polytope + "'");
-    }
-    if (!(c.tolerance >= 0.0 && c.tolerance <= 1.0)) {
-      throw InputError(path + ".constraint.tolerance",
-                       number("a number in [0, ", c.tolerance, 1.0));
-    }
-    if (!(c.stiffness >= 0.0 && c.stiffness <= kMaxStiffness)) {
-      throw InputError(path + ".constraint.stiffness",
-                       number("a number in [0, ", c.stiffness, kMaxStiffness));
     }
     if (c.stiffness > 0.0 && c.slack_weight > 0.0) {
       throw InputError(path + ".constraint.stiffness",
@@ -359,9 +384,16 @@ void check_assembly(const Assembly& a) {
     throw InputError("input.frame",
                      "unknown frame '" + a.input.frame + "' (frames: " + frame_list() + ")");
   }
-  if (!a.scenario.is_null() && !a.scenario.is_object()) {
-    throw InputError("scenario", std::string("expected an object, got ") + a.scenario.type_name());
+}
+
+void register_assembly_section(const std::string& key) {
+  static const ParamSchema<Assembly> schema;
+  for (const ParamInfo& info : schema.infos()) {
+    if (info.name == key) return;  // the core's own key stays the core's
   }
+  SectionRegistry& registry = section_registry();
+  const std::lock_guard<std::mutex> lock(registry.mutex);
+  registry.keys.insert(key);
 }
 
 Json read_json_file(const fs::path& file) {
@@ -431,8 +463,9 @@ Assembly parse_assembly(const Json& document, const fs::path& base_dir, const st
       throw InputError("", std::string("expected a JSON object (a fixture assembly), got ") +
                                document.type_name());
     }
-    schema.parse(document, assembly, ParamContext{base_dir});
-    complete_assembly(assembly, document);
+    schema.parse(split_sections(document, schema.infos(), assembly.sections), assembly,
+                 ParamContext{base_dir});
+    complete_assembly(assembly);
     check_assembly(assembly);
   } catch (const InputError& e) {
     throw e.in_file(label);

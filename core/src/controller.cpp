@@ -292,15 +292,8 @@ void Controller::Impl::build(const PluginRegistry& registry) {
     }
     check_frame_requirement(f.primitive->frame_requirement(), assembly, f.frame, spec, path);
     f.weight = spec.weight;
-    f.slack_weight = spec.constraint.slack_weight;
+    f.slack_weight = spec.constraint ? spec.constraint->slack_weight : 0.0;
     const ErrorShape shape = f.primitive->shape();
-    if (!spec.constraint.form.empty() && shape != ErrorShape::halfspace &&
-        spec.constraint.preferred < 0) {
-      throw InputError(path + ".constraint.preferred",
-                       "expected a non-negative radius, got " +
-                           std::to_string(spec.constraint.preferred) +
-                           " (only a half-space allows negative margins)");
-    }
     try {
       f.layout = make_fixture_layout(spec.constraint, shape, f.primitive->region_unit());
     } catch (const InputError& e) {
@@ -396,7 +389,7 @@ void Controller::Impl::assign_stiffness() {
   for (std::size_t i = 0; i < fixtures.size(); ++i) {
     Fixture& f = fixtures[i];
     if (!f.layout.soft) continue;
-    const ConstraintSpec& spec = assembly.fixtures[i].constraint;
+    const ConstraintSpec& spec = *assembly.fixtures[i].constraint;  // a soft layout has one
     const double per_stiffness = compliance_per_stiffness(f.layout.unit);
     if (spec.stiffness > 0.0) {
       if (!(per_stiffness > 0.0)) {
@@ -941,6 +934,8 @@ CycleResult Controller::Impl::cycle(const Eigen::Ref<const VectorX>& q,
                                     const Vector6& wrench) noexcept {
   CycleResult result;
   user_valid = false;
+  user.wrench_base.setZero();
+  user.dx_desired.setZero();
   for (FixtureReport& r : reports) {
     r = FixtureReport{};
     r.nominal_error = std::numeric_limits<double>::quiet_NaN();
@@ -1128,6 +1123,7 @@ int Controller::frame_index(const std::string& name) const {
   throw InputError("", "unknown frame '" + name + "'");
 }
 Solver& Controller::solver() noexcept { return *impl_->solver; }
+const UserCommand& Controller::user_command() const noexcept { return impl_->user; }
 const FixtureLayout& Controller::fixture_layout(int index) const noexcept {
   return impl_->fixtures[static_cast<std::size_t>(index)].layout;
 }

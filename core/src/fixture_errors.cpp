@@ -45,7 +45,7 @@ FixtureErrors::FixtureErrors(const Assembly& a, const PluginRegistry& registry)
       if (a.frames[k].name == spec.frame) e.frame = static_cast<int>(k);
     }
     e.seen.J_base.setZero(6, s.robot->dof());
-    if (constraint_form(spec.constraint.form) != ConstraintForm::none) {
+    if (spec.constraint) {
       e.primitive = registry.create_primitive(spec.primitive, spec.params, context);
       e.layout =
           make_fixture_layout(spec.constraint, e.primitive->shape(), e.primitive->region_unit());

@@ -5,33 +5,29 @@
 
 namespace vfkit {
 
-ConstraintForm constraint_form(const std::string& form) noexcept {
-  if (form == "linear") return ConstraintForm::linear;
-  if (form == "nonlinear") return ConstraintForm::nonlinear;
-  return ConstraintForm::none;
-}
-
-const char* to_string(PolytopeFit fit) noexcept {
-  return fit == PolytopeFit::inscribed ? "inscribed" : "circumscribed";
-}
-
-FixtureLayout make_fixture_layout(const ConstraintSpec& spec, ErrorShape shape, RegionUnit unit) {
+FixtureLayout make_fixture_layout(const std::optional<ConstraintSpec>& constraint, ErrorShape shape,
+                                  RegionUnit unit) {
   FixtureLayout f;
-  f.form = constraint_form(spec.form);
   f.shape = shape;
   f.unit = unit;
   f.dim = error_dimension(shape);
-  f.preferred = spec.preferred;
-  f.limit = std::max(spec.limit, spec.preferred);
-  f.tolerance = spec.tolerance > 0.0        ? spec.tolerance
-                : unit == RegionUnit::angle ? kDefaultAngleTolerance
-                                            : kDefaultLengthTolerance;
-  if (!f.constrained()) return f;
+  f.tolerance = unit == RegionUnit::angle ? kDefaultAngleTolerance : kDefaultLengthTolerance;
+  if (!constraint) return f;
+  const ConstraintSpec& spec = *constraint;
   if (shape == ErrorShape::none) {
     throw InputError("", "has no constraint (objective only); remove the constraint entry");
   }
+  if (shape != ErrorShape::halfspace && spec.preferred < 0.0) {
+    throw InputError("preferred", "expected a non-negative radius, got " +
+                                      std::to_string(spec.preferred) +
+                                      " (only a half-space allows negative margins)");
+  }
+  f.form = spec.form;
+  f.preferred = spec.preferred;
+  f.limit = spec.outer();
+  if (spec.tolerance > 0.0) f.tolerance = spec.tolerance;
   f.soft = spec.soft();
-  f.fit = spec.polytope == "circumscribed" ? PolytopeFit::circumscribed : PolytopeFit::inscribed;
+  f.fit = spec.polytope;
   if (f.linear() && shape != ErrorShape::halfspace) {
     const int n = spec.hyperplanes;
     try {

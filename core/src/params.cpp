@@ -119,6 +119,10 @@ namespace param_detail {
 // JSON values in messages are shortened: a hostile file must not produce a megabyte line (and
 // invalid UTF-8 is replaced, not thrown).
 std::string shown(const Json& j) {
+  // nlohmann writes NaN and infinities as null; a struct checked in memory can hold them.
+  if (j.is_number_float() && !std::isfinite(j.get<double>())) {
+    return std::isnan(j.get<double>()) ? "nan" : format_number(j.get<double>());
+  }
   std::string text = j.dump(-1, ' ', false, Json::error_handler_t::replace);
   if (text.size() > 60) text = text.substr(0, 57) + "...";
   return text;

@@ -64,7 +64,9 @@ Assembly fixture(const char* file, const char* solver, int hyperplanes) {
   a.solver.plugin = solver;
   a.solver.params = Json::object();
   for (FixtureSpec& f : a.fixtures) {
-    if (f.constraint.form == "linear" && hyperplanes > 0) f.constraint.hyperplanes = hyperplanes;
+    if (f.constraint && f.constraint->form == ConstraintForm::linear && hyperplanes > 0) {
+      f.constraint->hyperplanes = hyperplanes;
+    }
   }
   return a;
 }

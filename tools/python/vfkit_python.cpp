@@ -407,7 +407,8 @@ PYBIND11_MODULE(vfkit, m) {
                                  d["frame"] = f.frame;
                                  d["weight"] = f.weight;
                                  d["params"] = from_json(f.params);
-                                 d["constraint"] = f.constraint.form;
+                                 d["constraint"] =
+                                     f.constraint ? to_string(f.constraint->form) : "";
                                  out.append(d);
                                }
                                return out;
@@ -418,7 +419,11 @@ PYBIND11_MODULE(vfkit, m) {
                                for (const FrameSpec& f : a.frames) out.append(f.name);
                                return out;
                              })
-      .def_property_readonly("scenario", [](const Assembly& a) { return from_json(a.scenario); })
+      .def_property_readonly("scenario",
+                             [](const Assembly& a) {
+                               const auto entry = a.sections.find(kScenarioKey);
+                               return from_json(entry == a.sections.end() ? Json() : entry->second);
+                             })
       .def(
           "plugins",
           [](const Assembly& a, const RegistryPtr& r) -> py::list {

@@ -80,13 +80,13 @@ Recording record(const Assembly& assembly, const PluginRegistry& registry, int m
   return rec;
 }
 
-Assembly variant(Assembly assembly, const std::string& solver, const std::string& form, int n) {
+Assembly variant(Assembly assembly, const std::string& solver, ConstraintForm form, int n) {
   assembly.solver.plugin = solver;
   assembly.solver.params = Json::object();
   for (FixtureSpec& f : assembly.fixtures) {
-    if (f.constraint.form.empty()) continue;
-    f.constraint.form = form;
-    if (form == "linear") f.constraint.hyperplanes = n;
+    if (!f.constraint) continue;
+    f.constraint->form = form;
+    if (form == ConstraintForm::linear) f.constraint->hyperplanes = n;
   }
   return assembly;
 }
@@ -201,7 +201,7 @@ std::vector<Row> bench_fixtures(const Args& args, const PluginRegistry& registry
   std::vector<Row> rows;
   for (const std::string& file : args.positional) {
     const Assembly assembly = load_assembly(file);
-    if (assembly.scenario.is_null()) {
+    if (!assembly.sections.count(kScenarioKey)) {
       throw InputError("scenario",
                        "required key is missing: `vfkit bench` replays the cycles of the "
                        "assembly's scenario (the simulated user: duration and force profile, "
@@ -211,15 +211,15 @@ std::vector<Row> bench_fixtures(const Args& args, const PluginRegistry& registry
     log_plugins(registry, assembly);
     std::cerr << "vfkit bench: recording " << file << "\n";
     const Recording rec = record(assembly, registry, max_cycles);
-    std::vector<std::pair<std::string, int>> forms;
-    for (int n : hyperplanes) forms.emplace_back("linear", n);
-    forms.emplace_back("nonlinear", 0);
+    std::vector<std::pair<ConstraintForm, int>> forms;
+    for (int n : hyperplanes) forms.emplace_back(ConstraintForm::linear, n);
+    forms.emplace_back(ConstraintForm::nonlinear, 0);
     for (const auto& [form, n] : forms) {
       const std::size_t first = rows.size();
       for (const std::string& solver : solvers) {
-        if (form == "nonlinear" && !nonlinear[solver]) continue;
-        Row row{solver, file, form, n, {}, {}, {}, 0, 0, 0, 0};
-        std::cerr << "vfkit bench: " << solver << " " << form
+        if (form == ConstraintForm::nonlinear && !nonlinear[solver]) continue;
+        Row row{solver, file, to_string(form), n, {}, {}, {}, 0, 0, 0, 0};
+        std::cerr << "vfkit bench: " << solver << " " << to_string(form)
                   << (n ? " N=" + std::to_string(n) : "") << "\n";
         replay(variant(assembly, solver, form, n), registry, rec, row);
         rows.push_back(std::move(row));

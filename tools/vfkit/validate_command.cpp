@@ -25,7 +25,7 @@ int run(const Args& args) {
       std::string scenario = "no scenario";
       std::unique_ptr<Runner> runner;
       std::unique_ptr<Controller> own;
-      if (!assembly.scenario.is_null()) {
+      if (assembly.sections.count(kScenarioKey)) {
         runner = std::make_unique<Runner>(assembly, registry);
         scenario = "scenario " + runner->scenario().profile + " over " +
                    Json(runner->scenario().duration).dump() + " s, " +

@@ -6,6 +6,8 @@
 /// the core owns; plugin parameters are checked when the plugins are created (Controller).
 
 #include <filesystem>
+#include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -49,12 +51,29 @@ struct FrameSpec {
   static void describe(ParamSchema<FrameSpec>& s);
 };
 
+/// How a fixture's constraint is posed to the solver.
+enum class ConstraintForm {
+  none,       ///< objective only (a FixtureLayout of a fixture without a constraint)
+  linear,     ///< N hyperplanes (rows of A): a QP
+  nonlinear,  ///< one exact constraint c(x) <= 0 (needs a nonlinear solver)
+};
+/// "none", "linear" or "nonlinear": the word of the file.
+const char* to_string(ConstraintForm form) noexcept;
+/// The form a file names, or std::nullopt for any other word (a command-line option).
+std::optional<ConstraintForm> constraint_form(const std::string& word) noexcept;
+
+/// Which polytope of the linear form stands for a region (fixture_layout.h).
+enum class PolytopeFit { inscribed, circumscribed };
+/// "inscribed" or "circumscribed".
+const char* to_string(PolytopeFit fit) noexcept;
+
 /// How a fixture's constraint is enforced.
 struct ConstraintSpec {
-  std::string form;        ///< "linear" or "nonlinear"; "" = no constraint (objective only)
+  ConstraintForm form = ConstraintForm::linear;
   int hyperplanes = 16;    ///< linear form: N faces of the polygon / polyhedron
   double preferred = 0.0;  ///< radius of the preferred region (no resistance), region units
-  double limit = -1.0;  ///< radius of the forbidden boundary; < preferred in the file = preferred
+  /// Radius of the forbidden boundary, >= preferred; absent: preferred (a hard constraint).
+  std::optional<double> limit;
   /// w_s, the paper's raw parameter: slack cost w_s^2 s^2. Its stiffness depends on the
   /// period and the user's admittance (stiffness = w_s^2 / (a k T), docs/fixture-format.md).
   /// A band (limit > preferred) needs it or `stiffness`, not both.
@@ -62,14 +81,16 @@ struct ConstraintSpec {
   /// The band's stiffness K (N/m for a length, N m/rad for an angle): the fixture opposes
   /// K x penetration to the user, whatever the period; the controller derives w_s from it.
   double stiffness = 0.0;
-  /// Linear form: "inscribed" (the polytope inside the region) or "circumscribed" (around it,
-  /// the paper's Figure 3). fixture_layout.h says what each enforces.
-  std::string polytope = "inscribed";
+  /// Linear form: the polytope inside the region or around it (the paper's Figure 3).
+  /// fixture_layout.h says what each enforces.
+  PolytopeFit polytope = PolytopeFit::inscribed;
   /// How far the true error at q + dq may pass the limit (region units); 0: the default of the
   /// primitive's unit (1e-6 m, 1e-4 rad).
   double tolerance = 0.0;
+  /// The forbidden boundary: `limit`, or `preferred` when the file gives none.
+  double outer() const noexcept { return limit.value_or(preferred); }
   /// True if the fixture has a band (limit > preferred) paid for with slack.
-  bool soft() const noexcept { return limit > preferred; }
+  bool soft() const noexcept { return outer() > preferred; }
   /// The keys of this entry with units, ranges and defaults (docs/fixture-format.md).
   static void describe(ParamSchema<ConstraintSpec>& s);
 };
@@ -81,7 +102,7 @@ struct FixtureSpec {
   std::string frame;
   double weight = 1.0;  ///< w_i, scales the objective rows
   Json params;
-  ConstraintSpec constraint;
+  std::optional<ConstraintSpec> constraint;  ///< absent: objective only
   /// The keys of this entry with units, ranges and defaults (docs/fixture-format.md).
   static void describe(ParamSchema<FixtureSpec>& s);
 };
@@ -118,13 +139,21 @@ struct Assembly {
   BoundsSpec bounds;
   double period = 1e-3;          ///< control period (s)
   double regularization = 1e-8;  ///< damping lambda c ||dq||^2, c = max(1, largest H_jj)
-  Json scenario;                 ///< the simulated user (vfkit run); checked by the runner
+  /// Top-level entries of the file owned by libraries built on the core, by key
+  /// (register_assembly_section), kept unread: their library checks them.
+  std::map<std::string, Json> sections;
 
   std::filesystem::path file;      ///< where it was read from (empty for an in-memory document)
   std::filesystem::path base_dir;  ///< relative paths resolve against this folder
   /// The keys of this entry with units, ranges and defaults (docs/fixture-format.md).
   static void describe(ParamSchema<Assembly>& s);
 };
+
+/// Lets assembly files carry the top-level entry `key`, owned by a library built on the core:
+/// the parser keeps its value in Assembly::sections instead of refusing an unknown key. A
+/// library registers its keys when it is loaded (a static initialiser), so that every program
+/// linking it reads its files. Keys of the core itself are not affected. Thread-safe.
+void register_assembly_section(const std::string& key);
 
 /// Reads and checks an assembly file. Throws InputError whose what() names the file and the
 /// JSON path (`port.json: fixtures[1].constraint.limit: ...`).

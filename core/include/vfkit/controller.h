@@ -108,6 +108,10 @@ class Controller {
   /// A shortened step (step_scale < 1) satisfies problem()'s rows only where dq = 0 does;
   /// from a start past a face it moves back less far than the row asks.
   const VectorX& solution() const noexcept;
+  /// Step 1 of the last cycle: the user's wrench in base axes and the desired increment dx_d
+  /// of the input frame, as the primitives saw them; zero before the first cycle and when the
+  /// cycle stopped before Step 1 (invalid input, kinematics error).
+  const UserCommand& user_command() const noexcept;
   /// One report per fixture (assembly order) of the last cycle.
   const std::vector<FixtureReport>& fixture_reports() const noexcept;
   /// The state of task frame `index` (assembly order) after the last step.

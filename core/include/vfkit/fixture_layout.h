@@ -19,6 +19,7 @@
 /// `inner` and `outer` are the radii of the largest ball inside and the smallest ball around
 /// the enforced set (region units); for an exact region both are r.
 
+#include <optional>
 #include <string>
 
 #include "vfkit/assembly.h"
@@ -26,20 +27,6 @@
 #include "vfkit/types.h"
 
 namespace vfkit {
-
-/// How a fixture's constraint is posed to the solver.
-enum class ConstraintForm {
-  none,       ///< objective only
-  linear,     ///< N hyperplanes (rows of A): a QP
-  nonlinear,  ///< one exact constraint c(x) <= 0 (needs a nonlinear solver)
-};
-/// The form named by a ConstraintSpec's `form` ("" none, "linear", "nonlinear").
-ConstraintForm constraint_form(const std::string& form) noexcept;
-
-/// Which polytope of the linear form stands for a region (see the file comment).
-enum class PolytopeFit { inscribed, circumscribed };
-/// "inscribed" or "circumscribed".
-const char* to_string(PolytopeFit fit) noexcept;
 
 /// The radii bracketing an enforced set (region units): the ball of radius `inner` is inside
 /// it, and it is inside the ball of radius `outer`. For a half-space both are the level.
@@ -87,8 +74,10 @@ struct FixtureLayout {
   double slack_bound() const noexcept { return level(limit) - level(preferred); }
 };
 
-/// Works out the layout of a fixture with constraint `spec` on a primitive of `shape` and
-/// `unit`. Throws InputError with a path relative to the constraint ("hyperplanes", ...).
-FixtureLayout make_fixture_layout(const ConstraintSpec& spec, ErrorShape shape, RegionUnit unit);
+/// Works out the layout of a fixture with `constraint` (std::nullopt: objective only, form
+/// none) on a primitive of `shape` and `unit`. Throws InputError with a path relative to the
+/// constraint ("hyperplanes", ...).
+FixtureLayout make_fixture_layout(const std::optional<ConstraintSpec>& constraint, ErrorShape shape,
+                                  RegionUnit unit);
 
 }  // namespace vfkit

@@ -20,100 +20,21 @@
 #include <filesystem>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "vfkit/detail/param_readers.h"
 #include "vfkit/errors.h"
+#include "vfkit/param_info.h"
 #include "vfkit/types.h"
 
 namespace vfkit {
-
-using Json = nlohmann::json;
-
-/// The JSON shape of a parameter.
-enum class ParamType {
-  boolean,
-  integer,
-  number,
-  string,
-  choice,
-  file,
-  vector3,
-  vector,
-  points,
-  list,    ///< array of objects with their own schema
-  object,  ///< one nested object with its own schema
-  json,    ///< any JSON value, passed on unread (a plugin's own parameters)
-};
-/// The type as shown by `vfkit plugins` ("number", "vector3", ...).
-const char* to_string(ParamType type) noexcept;
-
-/// Rules and documentation of one parameter. Designated initialisers keep call sites readable.
-struct ParamSpec {
-  const char* unit = "";         ///< SI unit ("m", "rad", "N", "1" for dimensionless); "" if none.
-  const char* description = "";  ///< One sentence; states the frame for geometric quantities.
-  std::optional<double> min =
-      std::nullopt;  ///< Lower bound on a number (or each element of an array).
-  std::optional<double> max =
-      std::nullopt;                ///< Upper bound on a number (or each element of an array).
-  bool min_exclusive = false;      ///< `min` itself is not allowed.
-  bool max_exclusive = false;      ///< `max` itself is not allowed.
-  bool required = false;           ///< No default: the key must be present.
-  bool nonzero = false;            ///< Vectors: the zero vector is rejected.
-  std::size_t min_items = 0;       ///< Arrays: fewest elements.
-  std::size_t max_items = 100000;  ///< Arrays: most elements (guards against hostile files).
-};
-
-/// What `vfkit plugins` and the loader know of one parameter, independent of the struct.
-struct ParamInfo {
-  std::string name;
-  ParamType type = ParamType::number;
-  std::string unit;
-  std::string description;
-  Json default_value;  ///< null when required
-  bool required = false;
-  std::optional<double> min, max;
-  bool min_exclusive = false, max_exclusive = false;
-  bool nonzero = false;
-  std::size_t min_items = 0, max_items = 0;
-  std::vector<std::string> choices;  ///< for ParamType::choice
-  std::vector<ParamInfo> fields;     ///< for ParamType::list: the fields of each element
-
-  /// "(0, inf)", "[3, 256]", "one of: linear, nonlinear", or "" when unrestricted.
-  std::string range_text() const;
-  /// The entry of `vfkit plugins --json`: name, type, unit, description, default, range.
-  Json to_json() const;
-};
-
-/// Where a parameter set is read from: relative `file` parameters resolve against `base_dir`.
-struct ParamContext {
-  std::filesystem::path base_dir;
-};
-
-/// Readers shared by every schema: each validates one JSON value against a spec and throws
-/// InputError (path = the parameter name) with the value it found.
-namespace param_detail {
-bool read_bool(const Json& j, const ParamInfo& info);
-int read_int(const Json& j, const ParamInfo& info);
-double read_number(const Json& j, const ParamInfo& info);
-std::string read_string(const Json& j, const ParamInfo& info);
-std::string read_choice(const Json& j, const ParamInfo& info);
-std::string read_file(const Json& j, const ParamInfo& info, const ParamContext& context);
-Vector3 read_vector3(const Json& j, const ParamInfo& info);
-std::vector<double> read_vector(const Json& j, const ParamInfo& info);
-std::vector<Vector3> read_points(const Json& j, const ParamInfo& info);
-void check_array(const Json& j, const ParamInfo& info);
-/// Throws for keys of `object` that are not in `infos` (typos must not pass silently).
-void check_keys(const Json& object, const std::vector<ParamInfo>& infos);
-Json to_json(const Vector3& v);
-Json to_json(const std::vector<Vector3>& v);
-/// `j` as JSON text for a message: at most 60 characters, invalid UTF-8 replaced.
-std::string shown(const Json& j);
-ParamInfo make_info(const char* name, ParamType type, const ParamSpec& spec);
-}  // namespace param_detail
 
 /// The schema of parameter struct P: built once by P::describe, then used to read JSON into
 /// a P (with defaults and validation) and to list the parameters.
@@ -143,6 +64,17 @@ class ParamSchema {
                 [](const Json& j, const ParamInfo& i, const ParamContext&) {
                   return param_detail::read_number(j, i);
                 });
+  }
+  /// A number that may be absent (no default: the struct's code says what absence means).
+  ParamSchema& add(const char* name, std::optional<double> P::*field, const ParamSpec& spec = {}) {
+    bind(name, ParamType::number, spec, field,
+         [](const Json& j, const ParamInfo& i, const ParamContext&) {
+           return std::optional<double>(param_detail::read_number(j, i));
+         });
+    entries_.back().check = [field, info = entries_.back().info](const P& p) {
+      if (p.*field) param_detail::read_number(Json(*(p.*field)), info);
+    };
+    return *this;
   }
   ParamSchema& add(const char* name, std::string P::*field, const ParamSpec& spec = {}) {
     return bind(name, ParamType::string, spec, field,
@@ -178,12 +110,49 @@ class ParamSchema {
         },
         std::move(choices));
   }
+  /// An enumeration, written in the file as one of the words of `names`; values of E missing
+  /// from `names` cannot be read (an in-memory struct holding one fails check()).
+  template <class E>
+  ParamSchema& choice(const char* name, E P::*field, std::vector<std::pair<std::string, E>> names,
+                      const ParamSpec& spec = {}) {
+    static_assert(std::is_enum_v<E>, "choice() stores a word in a string or an enumeration");
+    std::vector<std::string> words;
+    for (const auto& entry : names) words.push_back(entry.first);
+    bind(
+        name, ParamType::choice, spec, field,
+        [names](const Json& j, const ParamInfo& i, const ParamContext&) {
+          const std::string word = param_detail::read_choice(j, i);
+          for (const auto& [w, value] : names) {
+            if (w == word) return value;
+          }
+          return names.front().second;  // not reached: read_choice accepts only these words
+        },
+        words);
+    Entry& e = entries_.back();
+    const E fallback = P{}.*field;
+    for (const auto& [w, value] : names) {
+      if (!spec.required && value == fallback) e.info.default_value = w;
+    }
+    e.check = [field, names, info = e.info](const P& p) {
+      for (const auto& entry : names) {
+        if (entry.second == p.*field) return;
+      }
+      std::string got = std::to_string(static_cast<long long>(p.*field));
+      if constexpr (requires { to_string(p.*field); }) got = to_string(p.*field);
+      throw InputError(info.name, "expected " + info.range_text() + "; got " + got);
+    };
+    return *this;
+  }
   /// A path to a file; a relative path is resolved against the folder of the JSON file.
   ParamSchema& file(const char* name, std::string P::*field, const ParamSpec& spec = {}) {
-    return bind(name, ParamType::file, spec, field,
-                [](const Json& j, const ParamInfo& i, const ParamContext& c) {
-                  return param_detail::read_file(j, i, c);
-                });
+    bind(name, ParamType::file, spec, field,
+         [](const Json& j, const ParamInfo& i, const ParamContext& c) {
+           return param_detail::read_file(j, i, c);
+         });
+    entries_.back().check = [field, info = entries_.back().info](const P& p) {
+      if (info.required || !(p.*field).empty()) param_detail::read_file(p.*field, info, {});
+    };
+    return *this;
   }
   /// An array of objects, each read with the schema of Q (Q::describe).
   template <class Q>
@@ -204,6 +173,16 @@ class ParamSchema {
          });
     entries_.back().info.fields = sub->infos();
     entries_.back().info.default_value = spec.required ? Json() : Json::array();
+    entries_.back().check = [field, sub, info = entries_.back().info](const P& p) {
+      param_detail::check_array(Json::array_t((p.*field).size()), info);
+      for (std::size_t k = 0; k < (p.*field).size(); ++k) {
+        try {
+          sub->check((p.*field)[k]);
+        } catch (const InputError& e) {
+          throw e.within(info.name + "[" + std::to_string(k) + "]");
+        }
+      }
+    };
     return *this;
   }
 
@@ -213,18 +192,28 @@ class ParamSchema {
     auto sub = std::make_shared<ParamSchema<Q>>();
     bind(name, ParamType::object, spec, field,
          [sub](const Json& j, const ParamInfo& info, const ParamContext& c) {
-           Q value{};
-           try {
-             if (!j.is_object())
-               throw InputError("", "expected an object, got " + param_detail::shown(j));
-             sub->parse(j, value, c);
-           } catch (const InputError& e) {
-             throw e.within(info.name);
-           }
-           return value;
+           return sub->read_within(j, info.name, c);
          });
     entries_.back().info.fields = sub->infos();
     entries_.back().info.default_value = Json();
+    entries_.back().check = [field, sub, name = std::string(name)](const P& p) {
+      sub->check_within(p.*field, name);
+    };
+    return *this;
+  }
+  /// One nested object that may be absent (std::nullopt), read with the schema of Q.
+  template <class Q>
+  ParamSchema& object(const char* name, std::optional<Q> P::*field, const ParamSpec& spec = {}) {
+    auto sub = std::make_shared<ParamSchema<Q>>();
+    bind(name, ParamType::object, spec, field,
+         [sub](const Json& j, const ParamInfo& info, const ParamContext& c) {
+           return std::optional<Q>(sub->read_within(j, info.name, c));
+         });
+    entries_.back().info.fields = sub->infos();
+    entries_.back().info.default_value = Json();
+    entries_.back().check = [field, sub, name = std::string(name)](const P& p) {
+      if (p.*field) sub->check_within(*(p.*field), name);
+    };
     return *this;
   }
   /// Any JSON value, kept as it is (a plugin's `params`, read later by the plugin).
@@ -260,6 +249,31 @@ class ParamSchema {
     return out;
   }
 
+  /// Checks a P built in code by the rules parse() applies to a file: ranges, choices,
+  /// required strings not empty, sizes of arrays, nested entries. Throws InputError with the
+  /// key's path. Relative `file` paths are taken as they are.
+  void check(const P& value) const {
+    for (const Entry& e : entries_) e.check(value);
+  }
+
+  /// read() and check() for an entry nested under `name`: messages carry `name.` in front.
+  P read_within(const Json& object, const std::string& name, const ParamContext& context) const {
+    try {
+      if (!object.is_object())
+        throw InputError("", "expected an object, got " + param_detail::shown(object));
+      return read(object, context);
+    } catch (const InputError& e) {
+      throw e.within(name);
+    }
+  }
+  void check_within(const P& value, const std::string& name) const {
+    try {
+      check(value);
+    } catch (const InputError& e) {
+      throw e.within(name);
+    }
+  }
+
   /// The parameters with their defaults, as a default-constructed P has them.
   std::vector<ParamInfo> infos() const {
     std::vector<ParamInfo> result;
@@ -271,6 +285,8 @@ class ParamSchema {
   struct Entry {
     ParamInfo info;
     std::function<void(const Json&, P&, const ParamContext&)> read;
+    /// Throws if the field of a P does not satisfy `info` (check()).
+    std::function<void(const P&)> check;
   };
 
   template <class T, class Reader>
@@ -283,10 +299,18 @@ class ParamSchema {
     e.read = [field, reader, info = e.info](const Json& j, P& out, const ParamContext& c) {
       out.*field = reader(j, info, c);
     };
+    // The value as the file would have it, read back by the same reader. Types without a
+    // JSON form here (enumerations, lists, objects) get their own check from their method.
+    e.check = [field, reader, info = e.info](const P& p) {
+      const Json j = default_json(p.*field);
+      if (!j.is_null()) reader(j, info, ParamContext{});
+    };
     entries_.push_back(std::move(e));
     return *this;
   }
 
+  // A field's value as JSON (its default when given P{}); null for types that have no JSON
+  // form here.
   template <class T>
   static Json default_json(const T& value) {
     if constexpr (std::is_same_v<T, Vector3> || std::is_same_v<T, std::vector<Vector3>>) {

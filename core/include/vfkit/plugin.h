@@ -19,6 +19,7 @@
 
 #include <boost/config.hpp>
 
+#include "vfkit/detail/plugin_factory.h"
 #include "vfkit/params.h"
 #include "vfkit/primitive.h"
 #include "vfkit/robot.h"
@@ -28,7 +29,7 @@ namespace vfkit {
 
 /// Version of the binary interface between the core and plugins: the public headers. It
 /// changes whenever a public header changes in a way that affects layout or vtables.
-inline constexpr std::uint32_t kAbiVersion = 4;
+inline constexpr std::uint32_t kAbiVersion = 5;
 
 enum class PluginKind : std::uint32_t { robot, primitive, solver };
 /// "robot", "primitive" or "solver".
@@ -46,25 +47,6 @@ struct PluginDescriptor {
   Primitive* (*create_primitive)(const Json& params, const ParamContext& context);
   Solver* (*create_solver)(const Json& params, const ParamContext& context);
 };
-
-/// What the export macros expand to; not for direct use.
-namespace plugin_detail {
-/// The factory: reads PARAMS with its schema (throws InputError) and constructs the class.
-template <class Base, class T, class P>
-Base* create(const Json& params, const ParamContext& context) {
-  static_assert(std::is_base_of_v<Base, T>,
-                "the plugin class must derive from the kind's interface");
-  static_assert(std::is_constructible_v<T, const P&>,
-                "the plugin class must be constructible from its parameter struct");
-  static const ParamSchema<P> schema;
-  return new T(schema.read(params, context));
-}
-/// The parameter list of PARAMS, for the descriptor.
-template <class P>
-std::vector<ParamInfo> parameters() {
-  return ParamSchema<P>().infos();
-}
-}  // namespace plugin_detail
 
 }  // namespace vfkit
 

@@ -15,6 +15,9 @@
 
 namespace vfkit {
 
+// Every program that loads this library reads assembly files with a simulated user.
+[[maybe_unused]] const bool kScenarioRegistered = (register_assembly_section(kScenarioKey), true);
+
 // ---------------------------------------------------------------------------------------------
 // Force profiles
 
@@ -274,8 +277,11 @@ std::string label_of(const Assembly& a) {
 }  // namespace
 
 Scenario parse_scenario(const Assembly& assembly, double duration_override) {
+  const auto entry = assembly.sections.find(kScenarioKey);
+  const Json none;
   try {
-    return parse_scenario_object(assembly.scenario, assembly.base_dir, duration_override);
+    return parse_scenario_object(entry == assembly.sections.end() ? none : entry->second,
+                                 assembly.base_dir, duration_override);
   } catch (const InputError& e) {
     throw e.within("scenario").in_file(label_of(assembly));
   }
@@ -398,7 +404,7 @@ void Runner::Impl::layout() {
     fixture_col.push_back(static_cast<int>(cols.size()));
     cols.push_back(f.name + "_objective");
     cols.push_back(f.name + "_slack_cost");
-    if (!f.constraint.form.empty()) {
+    if (f.constraint) {
       cols.push_back(f.name + "_error");
       cols.push_back(f.name + "_error_linearised");
       cols.push_back(f.name + "_slack");
@@ -493,16 +499,16 @@ Runner::Runner(const Assembly& assembly, const PluginRegistry& registry, double 
   s.errors.assign(assembly.fixtures.size(), kNaN);
   for (std::size_t i = 0; i < assembly.fixtures.size(); ++i) {
     const FixtureSpec& f = assembly.fixtures[i];
-    if (f.constraint.form.empty()) continue;
+    const FixtureLayout& layout = s.evaluator->layout(static_cast<int>(i));
+    if (!layout.constrained()) continue;
     s.constrained.push_back(static_cast<int>(i));
     FixtureSummary summary;
     summary.name = f.name;
     summary.primitive = f.primitive;
-    summary.form = f.constraint.form;
-    summary.soft = f.constraint.soft();
-    summary.preferred = f.constraint.preferred;
-    summary.limit = std::max(f.constraint.limit, f.constraint.preferred);
-    const FixtureLayout& layout = s.evaluator->layout(static_cast<int>(i));
+    summary.form = to_string(layout.form);
+    summary.soft = layout.soft;
+    summary.preferred = layout.preferred;
+    summary.limit = layout.limit;
     summary.enforced = layout.enforced_limit.outer;
     summary.enforced_inner = layout.enforced_limit.inner;
     summary.tolerance = std::max(s.scenario.tolerance, layout.tolerance);
@@ -572,12 +578,9 @@ const Trace& Runner::run(const std::function<void(const RunProgress&)>& progress
           s.evaluator->frame_state(static_cast<int>(f)).p_base;  // true state at q (this row)
       for (int j = 0; j < 3; ++j) row[s.c_frames + 3 * static_cast<int>(f) + j] = p[j];
     }
-    // Step 1 of the controller, for the record: the desired increment of the input frame.
-    const Matrix3 R =
-        s.input_frame >= 0 ? s.evaluator->frame_state(s.input_frame).R_base : Matrix3::Identity();
-    Vector3 dp = a.input.force_gain * a.period * (R * wrench.head<3>());
-    if (dp.norm() > a.input.max_translation) dp *= a.input.max_translation / dp.norm();
-    for (int j = 0; j < 3; ++j) row[s.c_desired + j] = dp[j];
+    // Step 1 of the controller, for the record: the desired translation of the input frame.
+    const Vector6& dx_desired = controller.user_command().dx_desired;
+    for (int j = 0; j < 3; ++j) row[s.c_desired + j] = dx_desired[j];
     const bool ok = result.status == CycleStatus::ok;
     for (int j = 0; j < 6; ++j) row[s.c_feedback + j] = result.feedback_wrench[j];
     row[s.c_objective] = ok ? result.objective : kNaN;
@@ -586,7 +589,7 @@ const Trace& Runner::run(const std::function<void(const RunProgress&)>& progress
       const FixtureReport& r = reports[i];
       row[c++] = ok ? r.objective : kNaN;
       row[c++] = ok ? r.slack_cost : kNaN;
-      if (!a.fixtures[i].constraint.form.empty()) {
+      if (a.fixtures[i].constraint) {
         row[c++] = s.errors[i];
         row[c++] = ok ? r.error_after : kNaN;
         row[c++] = ok ? r.slack : kNaN;

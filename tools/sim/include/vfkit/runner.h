@@ -67,7 +67,7 @@ class ForceProfile {
   std::vector<ForceKnot> knots_;
 };
 
-/// The simulated user and the run's settings, read from Assembly::scenario.
+/// The simulated user and the run's settings, read from the assembly's `scenario` section.
 struct Scenario {
   std::string description;
   std::string profile;      ///< constant, ramp, piecewise or samples
@@ -76,6 +76,11 @@ struct Scenario {
   ForceProfile force;
   std::filesystem::path samples_file;  ///< the samples profile's file, resolved
 };
+
+/// The top-level key of an assembly file that holds the scenario. Loading this library
+/// registers it (register_assembly_section), so load_assembly keeps it in
+/// Assembly::sections.
+inline constexpr const char* kScenarioKey = "scenario";
 
 /// Reads the assembly's scenario. `duration_override` > 0 replaces the file's duration (and
 /// makes it optional). Throws InputError naming the file and the JSON path
