@@ -25,7 +25,7 @@ install(DIRECTORY include/vfkit DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 # The CMake package: find_package(vfkit CONFIG) gives vfkit::core and vfkit_add_plugin().
 include(CMakePackageConfigHelpers)
 set(VFKIT_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/vfkit")
-file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/include/vfkit/plugin.h" abi_line
+file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/include/vfkit/sdk/plugin.h" abi_line
      REGEX "kAbiVersion = [0-9]+;")
 string(REGEX MATCH "[0-9]+" VFKIT_ABI_VERSION "${abi_line}")
 configure_package_config_file(cmake/vfkitConfig.cmake.in

@@ -8,8 +8,8 @@
 #include <numbers>
 #include <random>
 
-#include <vfkit/errors.h>
 #include <vfkit/fixture_layout.h>
+#include <vfkit/sdk/errors.h>
 
 namespace vfkit {
 namespace {

@@ -8,7 +8,7 @@
 #include <cmath>
 
 #include <vfkit/controller.h>
-#include <vfkit/runner.h>
+#include <vfkit/sim/runner.h>
 
 #include "allocation_counter.h"
 

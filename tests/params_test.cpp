@@ -3,7 +3,7 @@
 #include <cmath>
 #include <optional>
 
-#include <vfkit/params.h>
+#include <vfkit/sdk/params.h>
 
 namespace vfkit {
 namespace {

@@ -4,8 +4,8 @@
 #include <numbers>
 #include <random>
 
-#include <vfkit/errors.h>
 #include <vfkit/polytope.h>
+#include <vfkit/sdk/errors.h>
 
 namespace vfkit {
 namespace {

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "vfkit/runner.h"
+#include "vfkit/sim/runner.h"
 
 namespace vfkit {
 namespace {

@@ -12,7 +12,7 @@
 #include <sstream>
 
 #include "allocation_counter.h"
-#include "vfkit/runner.h"
+#include "vfkit/sim/runner.h"
 
 namespace vfkit {
 namespace {

@@ -16,8 +16,8 @@
 #include <vector>
 
 #include <vfkit/client.h>
-#include <vfkit/runner.h>
 #include <vfkit/server.h>
+#include <vfkit/sim/runner.h>
 
 #include "allocation_counter.h"
 

@@ -31,7 +31,7 @@
 #include <allocation_counter.h>
 #include <vfkit/controller.h>
 #include <vfkit/fixture_errors.h>
-#include <vfkit/runner.h>
+#include <vfkit/sim/runner.h>
 
 namespace vfkit {
 namespace {

@@ -1,11 +1,11 @@
-// vfkit/statistics.h: the quantile every report uses, against numpy's default (type 7):
+// vfkit/sim/statistics.h: the quantile every report uses, against numpy's default (type 7):
 // numpy.quantile([1, 2, 3, 4], [0, 0.5, 0.99, 1]) = [1, 2.5, 3.97, 4].
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <vector>
 
-#include <vfkit/statistics.h>
+#include <vfkit/sim/statistics.h>
 
 namespace vfkit {
 namespace {

@@ -14,11 +14,11 @@
 #include <string>
 #include <thread>
 
-#include <vfkit/errors.h>
 #include <vfkit/fixture_errors.h>
 #include <vfkit/fixture_layout.h>
 #include <vfkit/polytope.h>
-#include <vfkit/runner.h>
+#include <vfkit/sdk/errors.h>
+#include <vfkit/sim/runner.h>
 #include <boost/asio/connect.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/beast/core.hpp>

@@ -2,13 +2,13 @@
 """The fingerprint of vfkit's plugin-facing headers, and the check that it is recorded.
 
 A plugin compiled against one set of public headers is loaded only by a core whose
-vfkit::kAbiVersion (vfkit/plugin.h) is the same, so that number must change whenever those
+vfkit::kAbiVersion (vfkit/sdk/plugin.h) is the same, so that number must change whenever those
 headers change in a way that affects layout, vtables or inline code across the boundary
 (docs/extending.md, "ABI version"). Whether a change does is a judgement; this script makes
-sure it is made. It hashes, file by file, the headers a plugin compiles against (plugin.h,
-primitive.h, robot.h, solver.h, task_frame.h, params.h, primitive_geometry.h,
-kinematic_chain.h and the vfkit headers they include), with comments and whitespace removed,
-and compares them with core/abi.lock, which records the ABI version they were judged under.
+sure it is made. It hashes, file by file, every header of the plugin SDK (core/include/vfkit/sdk/,
+the headers a plugin compiles against), with comments and whitespace removed, and compares
+them with core/abi.lock, which records the ABI version they were judged under. It also fails
+if an SDK header includes a vfkit header outside the SDK: the boundary must stay closed.
 
   tools/abi_fingerprint.py --check core/abi.lock   # ctest abi_check: exit 1 if not current
   tools/abi_fingerprint.py --write core/abi.lock   # after deciding: bump kAbiVersion or not
@@ -17,10 +17,6 @@ import hashlib
 import re
 import sys
 from pathlib import Path
-
-ROOTS = ["plugin.h", "primitive.h", "robot.h", "solver.h", "task_frame.h", "params.h",
-         "primitive_geometry.h", "kinematic_chain.h"]
-
 
 def strip_comments(text):
     """The C++ source without comments, string and character literals kept, whitespace runs
@@ -53,17 +49,19 @@ def strip_comments(text):
     return re.sub(r"\s+", " ", "".join(out)).strip()
 
 
-def closure(include_dir):
-    """The root headers and every vfkit header they include, transitively, sorted."""
-    seen, todo = set(), list(ROOTS)
-    while todo:
-        name = todo.pop()
-        if name in seen:
-            continue
-        seen.add(name)
-        text = (include_dir / name).read_text()
-        todo += re.findall(r'#include\s*[<"]vfkit/([a-z_/]+\.h)[>"]', text)
-    return sorted(seen)
+def sdk_headers(sdk_dir):
+    """Every header below the SDK folder, as paths relative to it, sorted."""
+    return sorted(str(p.relative_to(sdk_dir)) for p in sdk_dir.rglob("*.h"))
+
+
+def outside_includes(sdk_dir):
+    """(header, included) pairs where an SDK header includes a vfkit header outside the SDK."""
+    found = []
+    for name in sdk_headers(sdk_dir):
+        for inc in re.findall(r'#include\s*[<"](vfkit/[a-z_/]+\.h)[>"]', (sdk_dir / name).read_text()):
+            if not inc.startswith("vfkit/sdk/"):
+                found.append((name, inc))
+    return found
 
 
 def abi_version(include_dir):
@@ -73,7 +71,7 @@ def abi_version(include_dir):
 
 def current(include_dir):
     lines = [f"abi_version {abi_version(include_dir)}"]
-    for name in closure(include_dir):
+    for name in sdk_headers(include_dir):
         digest = hashlib.sha256(strip_comments((include_dir / name).read_text()).encode()).hexdigest()
         lines.append(f"{digest[:16]} {name}")
     return lines
@@ -85,7 +83,13 @@ def main(argv):
         print("usage: abi_fingerprint.py --check|--write core/abi.lock", file=sys.stderr)
         return 2
     lock = Path(argv[2])
-    include_dir = lock.resolve().parent / "include" / "vfkit"
+    include_dir = lock.resolve().parent / "include" / "vfkit" / "sdk"
+    leaks = outside_includes(include_dir)
+    if leaks:
+        for name, inc in leaks:
+            print(f"vfkit/sdk/{name} includes {inc}, which is not part of the plugin SDK",
+                  file=sys.stderr)
+        return 1
     now = current(include_dir)
     header = ["# The plugin-facing headers as judged for the ABI version below (tools/abi_fingerprint.py).",
               "# A change to one of them fails ctest abi_check until this file is rewritten: bump",
@@ -107,7 +111,7 @@ def main(argv):
     if changed:
         print("changed since it was recorded: " + ", ".join(changed), file=sys.stderr)
         print("If the change affects layout, vtables or inline code across the plugin boundary, bump "
-              "vfkit::kAbiVersion in core/include/vfkit/plugin.h (docs/extending.md, \"ABI version\"); "
+              "vfkit::kAbiVersion in core/include/vfkit/sdk/plugin.h (docs/extending.md, \"ABI version\"); "
               f"then record the decision: tools/abi_fingerprint.py --write {argv[2]}", file=sys.stderr)
     else:
         print(f"kAbiVersion changed: record it with tools/abi_fingerprint.py --write {argv[2]}",

@@ -1,4 +1,4 @@
-#include "vfkit/errors.h"
+#include "vfkit/sdk/errors.h"
 
 namespace vfkit {
 

@@ -1,7 +1,7 @@
 #include "vfkit/fixture_layout.h"
 
-#include "vfkit/errors.h"
 #include "vfkit/polytope.h"
+#include "vfkit/sdk/errors.h"
 
 namespace vfkit {
 

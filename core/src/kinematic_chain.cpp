@@ -1,4 +1,4 @@
-#include "vfkit/kinematic_chain.h"
+#include "vfkit/sdk/kinematic_chain.h"
 
 #include <cmath>
 #include <stdexcept>

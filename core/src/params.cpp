@@ -1,4 +1,4 @@
-#include "vfkit/params.h"
+#include "vfkit/sdk/params.h"
 
 #include <cmath>
 #include <sstream>

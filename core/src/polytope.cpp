@@ -6,7 +6,7 @@
 
 #include <Eigen/LU>
 
-#include "vfkit/errors.h"
+#include "vfkit/sdk/errors.h"
 
 namespace vfkit {
 

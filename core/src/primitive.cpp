@@ -1,4 +1,4 @@
-#include "vfkit/primitive.h"
+#include "vfkit/sdk/primitive.h"
 
 namespace vfkit {
 

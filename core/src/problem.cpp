@@ -1,4 +1,4 @@
-#include "vfkit/problem.h"
+#include "vfkit/sdk/problem.h"
 
 #include <algorithm>
 #include <cmath>

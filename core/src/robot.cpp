@@ -1,6 +1,6 @@
-#include "vfkit/robot.h"
+#include "vfkit/sdk/robot.h"
 
-#include "vfkit/errors.h"
+#include "vfkit/sdk/errors.h"
 
 namespace vfkit {
 

@@ -4,7 +4,7 @@
 #include <limits>
 #include <string>
 
-#include "vfkit/errors.h"
+#include "vfkit/sdk/errors.h"
 
 namespace vfkit {
 
@@ -39,9 +39,7 @@ bool finite(const protocol::State& s) noexcept {
 
 }  // namespace
 
-Vector6 feedback_wrench_of(const CycleResult& result) noexcept {
-  return result.feedback_wrench;
-}
+Vector6 feedback_wrench_of(const CycleResult& result) noexcept { return result.feedback_wrench; }
 
 ServeSession::ServeSession(Controller& controller, const SessionOptions& options)
     : controller_(controller), options_(options) {

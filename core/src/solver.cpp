@@ -1,9 +1,9 @@
-#include "vfkit/solver.h"
+#include "vfkit/sdk/solver.h"
 
 #include <chrono>
 #include <cmath>
 
-#include "vfkit/errors.h"
+#include "vfkit/sdk/errors.h"
 
 namespace vfkit {
 

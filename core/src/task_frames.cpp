@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "vfkit/errors.h"
+#include "vfkit/sdk/errors.h"
 
 namespace vfkit {
 

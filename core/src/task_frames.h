@@ -5,7 +5,7 @@
 #include <memory>
 
 #include "vfkit/assembly.h"
-#include "vfkit/task_frame.h"
+#include "vfkit/sdk/task_frame.h"
 
 namespace vfkit {
 

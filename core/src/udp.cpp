@@ -11,7 +11,7 @@
 #include <cstring>
 #include <ctime>
 
-#include "vfkit/errors.h"
+#include "vfkit/sdk/errors.h"
 
 namespace vfkit {
 

@@ -8,7 +8,7 @@
 
 #include <vector>
 
-#include "vfkit/types.h"
+#include "vfkit/sdk/types.h"
 
 namespace vfkit::follow_curve {
 

@@ -8,10 +8,10 @@
 #include <string>
 
 #include "curves.h"
-#include "vfkit/params.h"
-#include "vfkit/plugin.h"
-#include "vfkit/primitive.h"
-#include "vfkit/primitive_geometry.h"
+#include "vfkit/sdk/params.h"
+#include "vfkit/sdk/plugin.h"
+#include "vfkit/sdk/primitive.h"
+#include "vfkit/sdk/primitive_geometry.h"
 
 namespace {
 

@@ -3,9 +3,9 @@
 // The core computes dx_desired = gain * wrench * period with the assembly's bound on the step;
 // this primitive turns it into objective rows. See README.md.
 
-#include "vfkit/params.h"
-#include "vfkit/plugin.h"
-#include "vfkit/primitive.h"
+#include "vfkit/sdk/params.h"
+#include "vfkit/sdk/plugin.h"
+#include "vfkit/sdk/primitive.h"
 
 namespace {
 

@@ -3,9 +3,9 @@
 
 #include <cmath>
 
-#include "vfkit/params.h"
-#include "vfkit/plugin.h"
-#include "vfkit/primitive.h"
+#include "vfkit/sdk/params.h"
+#include "vfkit/sdk/plugin.h"
+#include "vfkit/sdk/primitive.h"
 
 namespace {
 

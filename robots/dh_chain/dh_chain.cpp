@@ -6,10 +6,10 @@
 #include <string>
 #include <vector>
 
-#include "vfkit/errors.h"
-#include "vfkit/kinematic_chain.h"
-#include "vfkit/params.h"
-#include "vfkit/plugin.h"
+#include "vfkit/sdk/errors.h"
+#include "vfkit/sdk/kinematic_chain.h"
+#include "vfkit/sdk/params.h"
+#include "vfkit/sdk/plugin.h"
 
 namespace vfkit {
 namespace {

@@ -6,9 +6,9 @@
 
 #include "allocation_counter.h"
 #include "robot_checks.h"
-#include "vfkit/errors.h"
-#include "vfkit/kinematic_chain.h"
 #include "vfkit/plugin_registry.h"
+#include "vfkit/sdk/errors.h"
+#include "vfkit/sdk/kinematic_chain.h"
 
 namespace {
 

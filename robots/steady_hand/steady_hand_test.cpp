@@ -6,8 +6,8 @@
 
 #include "allocation_counter.h"
 #include "robot_checks.h"
-#include "vfkit/errors.h"
 #include "vfkit/plugin_registry.h"
+#include "vfkit/sdk/errors.h"
 
 namespace {
 

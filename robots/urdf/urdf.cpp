@@ -15,10 +15,10 @@
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
-#include "vfkit/errors.h"
-#include "vfkit/kinematic_chain.h"
-#include "vfkit/params.h"
-#include "vfkit/plugin.h"
+#include "vfkit/sdk/errors.h"
+#include "vfkit/sdk/kinematic_chain.h"
+#include "vfkit/sdk/params.h"
+#include "vfkit/sdk/plugin.h"
 
 namespace vfkit {
 namespace {

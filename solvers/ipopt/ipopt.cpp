@@ -11,7 +11,7 @@
 #include <limits>
 #include <string>
 
-#include "vfkit/plugin.h"
+#include "vfkit/sdk/plugin.h"
 
 namespace vfkit {
 namespace {

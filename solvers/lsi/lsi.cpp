@@ -11,8 +11,8 @@
 
 #include <Eigen/Cholesky>
 
-#include "vfkit/errors.h"
-#include "vfkit/plugin.h"
+#include "vfkit/sdk/errors.h"
+#include "vfkit/sdk/plugin.h"
 
 namespace vfkit {
 namespace {

@@ -26,8 +26,8 @@
 
 #include <vector>
 
-#include "vfkit/params.h"
-#include "vfkit/solver.h"
+#include "vfkit/sdk/params.h"
+#include "vfkit/sdk/solver.h"
 
 namespace vfkit::qp {
 

@@ -4,8 +4,8 @@
 #include <string>
 
 #include "dual_active_set.h"
-#include "vfkit/errors.h"
-#include "vfkit/plugin.h"
+#include "vfkit/sdk/errors.h"
+#include "vfkit/sdk/plugin.h"
 
 namespace vfkit {
 namespace {

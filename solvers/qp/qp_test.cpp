@@ -10,9 +10,9 @@
 #include "conformance_suite.h"
 #include "dual_active_set.h"
 #include "maros_meszaros.h"
-#include "vfkit/errors.h"
 #include "vfkit/plugin_registry.h"
 #include "vfkit/qp_dump.h"
+#include "vfkit/sdk/errors.h"
 
 namespace vfkit {
 namespace {

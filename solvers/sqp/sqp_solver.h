@@ -17,7 +17,7 @@
 
 #include <Eigen/Cholesky>
 
-#include "vfkit/plugin.h"
+#include "vfkit/sdk/plugin.h"
 
 namespace vfkit::sqp {
 

@@ -35,8 +35,8 @@
 #include "vfkit/assembly.h"
 #include "vfkit/controller.h"
 #include "vfkit/plugin_registry.h"
-#include "vfkit/runner.h"
-#include "vfkit/statistics.h"
+#include "vfkit/sim/runner.h"
+#include "vfkit/sim/statistics.h"
 
 namespace {
 

@@ -21,7 +21,7 @@
 
 #include "qp_problems.h"
 #include "vfkit/plugin_registry.h"
-#include "vfkit/statistics.h"
+#include "vfkit/sim/statistics.h"
 
 namespace vfkit {
 namespace {

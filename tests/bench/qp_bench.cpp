@@ -28,7 +28,7 @@
 #include "qp_problems.h"
 #include "vfkit/plugin_registry.h"
 #include "vfkit/qp_dump.h"
-#include "vfkit/statistics.h"
+#include "vfkit/sim/statistics.h"
 
 namespace {
 

@@ -23,7 +23,7 @@
 #include <gtest/gtest.h>
 
 #include "qp_problems.h"
-#include "vfkit/params.h"
+#include "vfkit/sdk/params.h"
 
 namespace vfkit::conformance {
 

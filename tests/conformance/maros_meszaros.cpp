@@ -6,8 +6,8 @@
 #include <fstream>
 #include <stdexcept>
 
-#include "vfkit/params.h"
 #include "vfkit/qp_dump.h"
+#include "vfkit/sdk/params.h"
 
 namespace vfkit::conformance {
 namespace {

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "qp_problems.h"
-#include "vfkit/problem.h"
+#include "vfkit/sdk/problem.h"
 
 namespace vfkit::conformance {
 

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "vfkit/problem.h"
-#include "vfkit/solver.h"
+#include "vfkit/sdk/problem.h"
+#include "vfkit/sdk/solver.h"
 
 namespace vfkit::conformance {
 

@@ -25,9 +25,9 @@
 
 #include <vfkit/assembly.h>
 #include <vfkit/controller.h>
-#include <vfkit/errors.h>
 #include <vfkit/plugin_registry.h>
-#include <vfkit/runner.h>
+#include <vfkit/sdk/errors.h>
+#include <vfkit/sim/runner.h>
 
 #include "fuzz_check.h"
 

@@ -2,7 +2,7 @@
 // variables, slack column scaling, Gauss-Newton restoration, passes, time cap, its KKT and
 // Farkas checks) on fuzzed but well-formed convex nonlinear problems, judged by certificates.
 //
-// The bytes decode into a small problem in the form of core/include/vfkit/problem.h over
+// The bytes decode into a small problem in the form of core/include/vfkit/sdk/problem.h over
 // y = [dq; s]:
 //
 //     min 0.5 y'Hy + g'y   s.t.  lbA <= A y <= ubA,  c_j(y) <= 0,  lb <= y <= ub
@@ -59,8 +59,8 @@
 #include <vector>
 
 #include <vfkit/plugin_registry.h>
-#include <vfkit/problem.h>
-#include <vfkit/solver.h>
+#include <vfkit/sdk/problem.h>
+#include <vfkit/sdk/solver.h>
 
 #include "fuzz_check.h"
 #include "nlp_oracle.h"

@@ -24,10 +24,10 @@
 #include <string>
 #include <vector>
 
-#include <vfkit/errors.h>
 #include <vfkit/plugin_registry.h>
 #include <vfkit/qp_dump.h>
-#include <vfkit/solver.h>
+#include <vfkit/sdk/errors.h>
+#include <vfkit/sdk/solver.h>
 
 #include "fuzz_check.h"
 

@@ -38,8 +38,8 @@
 #include <Eigen/Eigenvalues>
 
 #include <vfkit/plugin_registry.h>
-#include <vfkit/problem.h>
-#include <vfkit/solver.h>
+#include <vfkit/sdk/problem.h>
+#include <vfkit/sdk/solver.h>
 
 #include "fuzz_check.h"
 #include "qp_oracle.h"
@@ -248,8 +248,8 @@ void check(const char* name, const QpInstance& p, const vfkit::SolveInfo& info, 
       if (!oracle.feasible) {
         const double loosen = std::max(1e-6, 1e-8 * (1.0 + ynorm));
         const Oracle loose = brute_force(p, -loosen);
-        CHECK(loose.feasible,
-              "%s: optimal, but no point satisfies the constraints loosened by %g", name, loosen);
+        CHECK(loose.feasible, "%s: optimal, but no point satisfies the constraints loosened by %g",
+              name, loosen);
         return;
       }
       // Within the tolerance above, y may violate a constraint and gain objective by it, by
@@ -262,8 +262,8 @@ void check(const char* name, const QpInstance& p, const vfkit::SolveInfo& info, 
       const double excuse = vfkit::fuzz::excused_gain(p, oracle, y);
       const double f_tol = 1e-6 * (1.0 + std::abs(oracle.f));
       CHECK(f - oracle.f <= f_tol && oracle.f - f <= f_tol + excuse,
-            "%s: objective %.17g, the oracle's %.17g (excused by violation: %g)", name, f,
-            oracle.f, excuse);
+            "%s: objective %.17g, the oracle's %.17g (excused by violation: %g)", name, f, oracle.f,
+            excuse);
       const double dy = (y - oracle.y).lpNorm<Eigen::Infinity>();
       double dy_excused = 0.0;
       if (excuse > 0.0) {
@@ -271,8 +271,8 @@ void check(const char* name, const QpInstance& p, const vfkit::SolveInfo& info, 
         dy_excused = std::sqrt(2.0 * (std::max(0.0, f - oracle.f) + excuse) / mu);
       }
       CHECK(dy <= 1e-6 * (1.0 + oracle.y.lpNorm<Eigen::Infinity>()) + dy_excused,
-            "%s: x differs from the oracle's by %g (in y units; excused by violation: %g)",
-            name, dy, dy_excused);
+            "%s: x differs from the oracle's by %g (in y units; excused by violation: %g)", name,
+            dy, dy_excused);
       return;
     }
     case vfkit::SolverStatus::infeasible: {

@@ -25,8 +25,8 @@
 
 #include <vector>
 
-#include <vfkit/problem.h>
-#include <vfkit/types.h>
+#include <vfkit/sdk/problem.h>
+#include <vfkit/sdk/types.h>
 
 namespace vfkit::fuzz {
 

@@ -9,8 +9,8 @@
 
 #include <vector>
 
-#include <vfkit/problem.h>
-#include <vfkit/types.h>
+#include <vfkit/sdk/problem.h>
+#include <vfkit/sdk/types.h>
 
 namespace vfkit::fuzz {
 
@@ -46,8 +46,7 @@ struct Oracle {
 /// constraints: sum_i u_i viol_i(y) over the oracle's multipliers and y's unit-normalised
 /// violations. Lagrangian duality makes it exact for a convex QP: f(y) >= f* - sum u_i viol_i(y).
 /// So a solver answer feasible to its tolerance, not more, is not taken for a wrong one.
-double excused_gain(const QpInstance& p, const Oracle& oracle,
-                    const Eigen::Ref<const VectorX>& y);
+double excused_gain(const QpInstance& p, const Oracle& oracle, const Eigen::Ref<const VectorX>& y);
 
 /// Enumerates every set of at most n constraint sides (each bound or row inactive, at its
 /// lower or at its upper side), solves the equality-constrained QP of each by the null-space

@@ -7,7 +7,7 @@
 //     assembled Hessian w J' r' r J overflows to infinity (a finite but absurd primitive output
 //     that only the assembled problem shows).
 
-#include <vfkit/plugin.h>
+#include <vfkit/sdk/plugin.h>
 
 namespace {
 

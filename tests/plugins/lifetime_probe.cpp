@@ -1,7 +1,7 @@
 // A primitive that exists only to test the plugin boundary: its code, vtable and destructor
 // live in this library, so calling it after the registry is gone proves the library stayed.
 
-#include <vfkit/plugin.h>
+#include <vfkit/sdk/plugin.h>
 
 namespace {
 

@@ -1,5 +1,5 @@
 // A descriptor whose name is a path and whose factory is missing.
-#include <vfkit/plugin.h>
+#include <vfkit/sdk/plugin.h>
 
 extern "C" BOOST_SYMBOL_EXPORT const std::uint32_t vfkit_plugin_abi;
 const std::uint32_t vfkit_plugin_abi = vfkit::kAbiVersion;

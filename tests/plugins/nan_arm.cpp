@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include <vfkit/kinematic_chain.h>
-#include <vfkit/plugin.h>
+#include <vfkit/sdk/kinematic_chain.h>
+#include <vfkit/sdk/plugin.h>
 
 namespace {
 

@@ -15,7 +15,7 @@
 #include <cstring>
 #include <limits>
 
-#include <vfkit/plugin.h>
+#include <vfkit/sdk/plugin.h>
 
 namespace {
 

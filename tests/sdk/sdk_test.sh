@@ -25,13 +25,13 @@ unset VFKIT_PLUGIN_PATH vfkit_DIR CMAKE_PREFIX_PATH
 
 step "install into $prefix"
 cmake --install "$build" --prefix "$prefix" > "$work/install.log"
-for f in bin/vfkit include/vfkit/plugin.h include/vfkit/client.h include/vfkit/protocol.h \
+for f in bin/vfkit include/vfkit/sdk/plugin.h include/vfkit/client.h include/vfkit/protocol.h \
          lib/cmake/vfkit/vfkitConfig.cmake \
          lib/cmake/vfkit/vfkitConfigVersion.cmake lib/cmake/vfkit/vfkitTargets.cmake \
          lib/cmake/vfkit/vfkit_add_plugin.cmake lib/vfkit/plugins/vfkit_solver_qp.so \
          lib/cmake/vfkit/vfkitTestingTargets.cmake lib/libvfkit_testing.a \
          include/vfkit/testing/primitive_checks.h include/vfkit/testing/conformance_suite.h \
-         include/vfkit/runner.h share/vfkit/maros_meszaros/HS21.json; do
+         include/vfkit/sim/runner.h share/vfkit/maros_meszaros/HS21.json; do
   [[ -e "$prefix/$f" ]] || fail "installed tree lacks $f"
 done
 ls "$prefix"/lib/libvfkit_core.so* > /dev/null || fail "installed tree lacks libvfkit_core.so"

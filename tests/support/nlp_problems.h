@@ -11,7 +11,7 @@
 
 #include <Eigen/QR>
 
-#include "vfkit/problem.h"
+#include "vfkit/sdk/problem.h"
 
 namespace vfkit::testing {
 

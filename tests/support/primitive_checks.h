@@ -12,12 +12,12 @@
 #include <random>
 #include <string>
 
-#include "vfkit/errors.h"
 #include "vfkit/plugin_registry.h"
+#include "vfkit/sdk/errors.h"
 
-#include "vfkit/primitive.h"
-#include "vfkit/task_frame.h"
-#include "vfkit/types.h"
+#include "vfkit/sdk/primitive.h"
+#include "vfkit/sdk/task_frame.h"
+#include "vfkit/sdk/types.h"
 
 namespace vfkit::testing {
 

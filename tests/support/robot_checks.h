@@ -14,8 +14,8 @@
 
 #include <gtest/gtest.h>
 
-#include "vfkit/robot.h"
-#include "vfkit/types.h"
+#include "vfkit/sdk/robot.h"
+#include "vfkit/sdk/types.h"
 
 namespace vfkit::testing {
 

@@ -16,11 +16,11 @@
 
 #include <vfkit/assembly.h>
 #include <vfkit/controller.h>
-#include <vfkit/errors.h>
-#include <vfkit/plugin.h>
 #include <vfkit/plugin_registry.h>
-#include <vfkit/runner.h>
-#include <vfkit/statistics.h>
+#include <vfkit/sdk/errors.h>
+#include <vfkit/sdk/plugin.h>
+#include <vfkit/sim/runner.h>
+#include <vfkit/sim/statistics.h>
 
 namespace py = pybind11;
 

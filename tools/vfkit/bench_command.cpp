@@ -12,8 +12,8 @@
 
 #include <vfkit/controller.h>
 #include <vfkit/qp_dump.h>
-#include <vfkit/runner.h>
-#include <vfkit/statistics.h>
+#include <vfkit/sim/runner.h>
+#include <vfkit/sim/statistics.h>
 
 #include "cli.h"
 
@@ -32,7 +32,7 @@ struct Row {
   double objective_gap = 0;  // worst relative distance to the reference objective of the cycle
 };
 
-// The p-quantile of v (vfkit/statistics.h); 0 for no samples (the JSON report's convention).
+// The p-quantile of v (vfkit/sim/statistics.h); 0 for no samples (the JSON report's convention).
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());

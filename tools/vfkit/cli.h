@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include <vfkit/params.h>
-#include <vfkit/types.h>
+#include <vfkit/sdk/params.h>
+#include <vfkit/sdk/types.h>
 
 namespace vfkit {
 struct Assembly;

@@ -7,7 +7,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
-#include <vfkit/errors.h>
+#include <vfkit/sdk/errors.h>
 
 #include "cli.h"
 

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include <vfkit/errors.h>
 #include <vfkit/plugin_registry.h>
+#include <vfkit/sdk/errors.h>
 
 #include "cli.h"
 
@@ -47,9 +47,9 @@ constexpr const char* kPrimitiveSource =
     R"~~(// @NAME@: keep the task frame's origin within a ball around a point (a vfkit primitive).
 // Written by `vfkit new primitive @NAME@`: replace the geometry, keep the structure. README.md.
 
-#include <vfkit/params.h>
-#include <vfkit/plugin.h>
-#include <vfkit/primitive.h>
+#include <vfkit/sdk/params.h>
+#include <vfkit/sdk/plugin.h>
+#include <vfkit/sdk/primitive.h>
 
 namespace {
 
@@ -126,7 +126,7 @@ constexpr const char* kPrimitiveTest =
 
 #include <gtest/gtest.h>
 
-#include <vfkit/errors.h>
+#include <vfkit/sdk/errors.h>
 #include <vfkit/plugin_registry.h>
 #include <vfkit/testing/primitive_checks.h>
 
@@ -219,10 +219,10 @@ constexpr const char* kSolverSource =
 
 #include <cmath>
 
-#include <vfkit/errors.h>
-#include <vfkit/params.h>
-#include <vfkit/plugin.h>
-#include <vfkit/solver.h>
+#include <vfkit/sdk/errors.h>
+#include <vfkit/sdk/params.h>
+#include <vfkit/sdk/plugin.h>
+#include <vfkit/sdk/solver.h>
 
 namespace {
 
@@ -316,9 +316,9 @@ constexpr const char* kSolverTest =
 
 #include <gtest/gtest.h>
 
-#include <vfkit/errors.h>
+#include <vfkit/sdk/errors.h>
 #include <vfkit/plugin_registry.h>
-#include <vfkit/problem.h>
+#include <vfkit/sdk/problem.h>
 #include <vfkit/testing/allocation_counter.h>
 
 namespace {
@@ -417,10 +417,10 @@ constexpr const char* kRobotSource =
 #include <string>
 #include <vector>
 
-#include <vfkit/errors.h>
-#include <vfkit/params.h>
-#include <vfkit/plugin.h>
-#include <vfkit/robot.h>
+#include <vfkit/sdk/errors.h>
+#include <vfkit/sdk/params.h>
+#include <vfkit/sdk/plugin.h>
+#include <vfkit/sdk/robot.h>
 
 namespace {
 
@@ -498,7 +498,7 @@ constexpr const char* kRobotTest =
 
 #include <gtest/gtest.h>
 
-#include <vfkit/errors.h>
+#include <vfkit/sdk/errors.h>
 #include <vfkit/plugin_registry.h>
 #include <vfkit/testing/robot_checks.h>
 

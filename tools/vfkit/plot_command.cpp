@@ -2,7 +2,7 @@
 
 #include <filesystem>
 
-#include <vfkit/errors.h>
+#include <vfkit/sdk/errors.h>
 
 #include "cli.h"
 

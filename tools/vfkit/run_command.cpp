@@ -8,7 +8,7 @@
 
 #include <spdlog/spdlog.h>
 
-#include <vfkit/runner.h>
+#include <vfkit/sim/runner.h>
 
 #include "cli.h"
 

@@ -14,9 +14,9 @@
 #include <vector>
 
 #include <vfkit/client.h>
-#include <vfkit/runner.h>
 #include <vfkit/server.h>
-#include <vfkit/statistics.h>
+#include <vfkit/sim/runner.h>
+#include <vfkit/sim/statistics.h>
 
 #include "cli.h"
 #ifdef VFKIT_WITH_VIEW

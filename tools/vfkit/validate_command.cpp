@@ -5,7 +5,7 @@
 #include <memory>
 
 #include <vfkit/controller.h>
-#include <vfkit/runner.h>
+#include <vfkit/sim/runner.h>
 
 #include "cli.h"
 

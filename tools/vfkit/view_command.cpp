@@ -11,7 +11,7 @@
 #include <thread>
 
 #include <vfkit/controller.h>
-#include <vfkit/errors.h>
+#include <vfkit/sdk/errors.h>
 
 #include "../view/http_server.h"
 #include "../view/page.h"

@@ -6,7 +6,7 @@
 #include <string>
 #include <string_view>
 
-#include "vfkit/params.h"
+#include "vfkit/sdk/params.h"
 
 namespace vfkit::view {
 

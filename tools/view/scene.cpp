@@ -15,9 +15,9 @@
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
 
-#include "vfkit/errors.h"
 #include "vfkit/fixture_errors.h"
 #include "vfkit/fixture_layout.h"
+#include "vfkit/sdk/errors.h"
 
 namespace vfkit::view {
 namespace {

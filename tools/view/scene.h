@@ -42,8 +42,8 @@
 #include <vector>
 
 #include "vfkit/assembly.h"
-#include "vfkit/params.h"
 #include "vfkit/plugin_registry.h"
+#include "vfkit/sdk/params.h"
 
 namespace vfkit::view {
 

@@ -11,9 +11,9 @@
 #include "vfkit/fixture_layout.h"
 #include "vfkit/fixture_pose.h"
 #include "vfkit/plugin_registry.h"
-#include "vfkit/problem.h"
-#include "vfkit/solver.h"
-#include "vfkit/task_frame.h"
+#include "vfkit/sdk/problem.h"
+#include "vfkit/sdk/solver.h"
+#include "vfkit/sdk/task_frame.h"
 
 namespace vfkit {
 

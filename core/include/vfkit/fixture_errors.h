@@ -19,8 +19,8 @@
 #include "vfkit/fixture_layout.h"
 #include "vfkit/fixture_pose.h"
 #include "vfkit/plugin_registry.h"
-#include "vfkit/primitive.h"
-#include "vfkit/task_frame.h"
+#include "vfkit/sdk/primitive.h"
+#include "vfkit/sdk/task_frame.h"
 
 namespace vfkit {
 

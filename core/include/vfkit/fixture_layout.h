@@ -23,8 +23,8 @@
 #include <string>
 
 #include "vfkit/assembly.h"
-#include "vfkit/primitive.h"
-#include "vfkit/types.h"
+#include "vfkit/sdk/primitive.h"
+#include "vfkit/sdk/types.h"
 
 namespace vfkit {
 

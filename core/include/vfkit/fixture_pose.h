@@ -16,9 +16,9 @@
 /// The margin (region units, >= 0) is the registration's stated uncertainty: it pulls the
 /// fixture's forbidden boundary (and for a soft fixture its band first) in by that much.
 
-#include "vfkit/primitive.h"
-#include "vfkit/task_frame.h"
-#include "vfkit/types.h"
+#include "vfkit/sdk/primitive.h"
+#include "vfkit/sdk/task_frame.h"
+#include "vfkit/sdk/types.h"
 
 namespace vfkit {
 

@@ -13,7 +13,7 @@
 #include <string_view>
 #include <vector>
 
-#include "vfkit/plugin.h"
+#include "vfkit/sdk/plugin.h"
 
 namespace vfkit {
 

@@ -8,8 +8,8 @@
 #include <filesystem>
 #include <string>
 
-#include "vfkit/params.h"
-#include "vfkit/problem.h"
+#include "vfkit/sdk/params.h"
+#include "vfkit/sdk/problem.h"
 
 namespace vfkit {
 

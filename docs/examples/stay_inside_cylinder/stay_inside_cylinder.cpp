@@ -2,10 +2,10 @@
 // inside a cylinder of axis (x0, l) and moves freely with the user. The cylinder's radius is
 // the fixture's region radius (preferred / limit), so one plugin gives hard and soft tubes.
 
-#include "vfkit/params.h"
-#include "vfkit/plugin.h"
-#include "vfkit/primitive.h"
-#include "vfkit/primitive_geometry.h"
+#include "vfkit/sdk/params.h"
+#include "vfkit/sdk/plugin.h"
+#include "vfkit/sdk/primitive.h"
+#include "vfkit/sdk/primitive_geometry.h"
 
 namespace {
 

@@ -1,4 +1,4 @@
-#include "vfkit/runner.h"
+#include "vfkit/sim/runner.h"
 
 #include <algorithm>
 #include <chrono>
@@ -11,7 +11,7 @@
 #include <sstream>
 
 #include "vfkit/fixture_errors.h"
-#include "vfkit/statistics.h"
+#include "vfkit/sim/statistics.h"
 
 namespace vfkit {
 

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "vfkit/param_info.h"
-#include "vfkit/types.h"
+#include "vfkit/sdk/param_info.h"
+#include "vfkit/sdk/types.h"
 
 namespace vfkit {
 namespace param_detail {

@@ -4,7 +4,7 @@
 
 #include <string_view>
 
-#include "vfkit/problem.h"
+#include "vfkit/sdk/problem.h"
 
 namespace vfkit {
 

@@ -6,7 +6,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "vfkit/params.h"
+#include "vfkit/sdk/params.h"
 
 namespace vfkit {
 namespace plugin_detail {

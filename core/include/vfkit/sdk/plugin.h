@@ -19,11 +19,11 @@
 
 #include <boost/config.hpp>
 
-#include "vfkit/detail/plugin_factory.h"
-#include "vfkit/params.h"
-#include "vfkit/primitive.h"
-#include "vfkit/robot.h"
-#include "vfkit/solver.h"
+#include "vfkit/sdk/detail/plugin_factory.h"
+#include "vfkit/sdk/params.h"
+#include "vfkit/sdk/primitive.h"
+#include "vfkit/sdk/robot.h"
+#include "vfkit/sdk/solver.h"
 
 namespace vfkit {
 

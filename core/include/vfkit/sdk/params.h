@@ -29,10 +29,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "vfkit/detail/param_readers.h"
-#include "vfkit/errors.h"
-#include "vfkit/param_info.h"
-#include "vfkit/types.h"
+#include "vfkit/sdk/detail/param_readers.h"
+#include "vfkit/sdk/errors.h"
+#include "vfkit/sdk/param_info.h"
+#include "vfkit/sdk/types.h"
 
 namespace vfkit {
 

@@ -31,8 +31,8 @@
 #include <string_view>
 #include <vector>
 
-#include "vfkit/robot.h"
-#include "vfkit/types.h"
+#include "vfkit/sdk/robot.h"
+#include "vfkit/sdk/types.h"
 
 namespace vfkit {
 

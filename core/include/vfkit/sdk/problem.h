@@ -14,7 +14,7 @@
 
 #include <vector>
 
-#include "vfkit/types.h"
+#include "vfkit/sdk/types.h"
 
 namespace vfkit {
 

@@ -6,8 +6,8 @@
 #include <memory>
 #include <string>
 
-#include "vfkit/robot.h"
-#include "vfkit/types.h"
+#include "vfkit/sdk/robot.h"
+#include "vfkit/sdk/types.h"
 
 namespace vfkit {
 

@@ -19,8 +19,8 @@
 ///    region (polygon of N edges, polyhedron of N faces, or the exact half-space).
 /// and the slack variables of soft fixtures (see docs/primitives.md).
 
-#include "vfkit/task_frame.h"
-#include "vfkit/types.h"
+#include "vfkit/sdk/task_frame.h"
+#include "vfkit/sdk/types.h"
 
 namespace vfkit {
 

@@ -11,7 +11,7 @@
 
 #include <cmath>
 
-#include "vfkit/types.h"
+#include "vfkit/sdk/types.h"
 
 namespace vfkit {
 
