@@ -1033,6 +1033,39 @@ double DualActiveSet::stationarity(const Problem& p, const Eigen::Ref<const Vect
 // The strictly convex solve from the current factorisation: the hot start, then the warm
 // start, then the cold start, with a proof of infeasibility from a warm start re-checked cold.
 // `warm` allows the previous active set (warm_ids_) to be used.
+DualActiveSet::Outcome DualActiveSet::add_equalities() noexcept {
+  for (int k = 0; k < m_; ++k) {
+    if (row_kind_[k] != kEquality) continue;
+    const Outcome o = force_add(ConstraintSides::row_side(k, false), true);
+    if (o != Outcome::ok) return o;
+  }
+  for (int j = 0; j < n_; ++j) {
+    if (bound_kind_[j] != kEquality) continue;
+    const Outcome o = force_add(sides_.bound_side(j, false), true);
+    if (o != Outcome::ok) return o;
+  }
+  return Outcome::ok;
+}
+
+bool DualActiveSet::add_warm_set() noexcept {
+  const int q_eq = q_;
+  for (int w = 0; w < warm_count_; ++w) {
+    const int id = warm_ids_[w];
+    if (!is_active_[id] && warm_admissible(id)) force_add(id, false);
+  }
+  // The warm point is a valid start only if every inequality multiplier is non-negative;
+  // those negative at the rounding level are zero.
+  double umax = 0.0;
+  for (int i = q_eq; i < q_; ++i) umax = std::max(umax, std::abs(u_[i]));
+  for (int i = q_eq; i < q_; ++i) {
+    if (u_[i] < 0.0) {
+      if (u_[i] < -1e3 * kEps * umax) return false;
+      u_[i] = 0.0;
+    }
+  }
+  return true;
+}
+
 DualActiveSet::Outcome DualActiveSet::active_set(const Problem& p, bool warm) noexcept {
   hot_used_ = false;
   warm_used_ = false;
@@ -1048,41 +1081,9 @@ DualActiveSet::Outcome DualActiveSet::active_set(const Problem& p, bool warm) no
   hot_valid_ = false;
   cold_start(p);
 
-  auto add_equalities = [&]() -> Outcome {
-    for (int k = 0; k < m_; ++k) {
-      if (row_kind_[k] != kEquality) continue;
-      const Outcome o = force_add(ConstraintSides::row_side(k, false), true);
-      if (o != Outcome::ok) return o;
-    }
-    for (int j = 0; j < n_; ++j) {
-      if (bound_kind_[j] != kEquality) continue;
-      const Outcome o = force_add(sides_.bound_side(j, false), true);
-      if (o != Outcome::ok) return o;
-    }
-    return Outcome::ok;
-  };
-
   Outcome outcome = add_equalities();
   if (outcome == Outcome::ok && warm && warm_count_ > 0) {
-    const int q_eq = q_;
-    for (int w = 0; w < warm_count_; ++w) {
-      const int id = warm_ids_[w];
-      if (!is_active_[id] && warm_admissible(id)) force_add(id, false);
-    }
-    // The warm point is a valid start only if every inequality multiplier is non-negative.
-    double umax = 0.0;
-    for (int i = q_eq; i < q_; ++i) umax = std::max(umax, std::abs(u_[i]));
-    bool dual_feasible = true;
-    for (int i = q_eq; i < q_; ++i) {
-      if (u_[i] < 0.0) {
-        if (u_[i] < -1e3 * kEps * umax) {
-          dual_feasible = false;
-          break;
-        }
-        u_[i] = 0.0;
-      }
-    }
-    if (dual_feasible) {
+    if (add_warm_set()) {
       warm_used_ = true;
     } else {
       cold_start(p);

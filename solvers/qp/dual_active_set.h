@@ -146,6 +146,12 @@ class DualActiveSet {
   bool hot_start(const Problem& p) noexcept;
   bool hot_start_build(const Problem& p) noexcept;
   bool hot_start_solve(const Problem& p) noexcept;
+  /// Adds every equality row and fixed bound to the working set (the start of a cold path).
+  Outcome add_equalities() noexcept;
+  /// Adds the previous solve's inequalities admissible at the current point (after
+  /// add_equalities); false if a multiplier comes out negative beyond rounding, in which case
+  /// the warm point is no valid start.
+  bool add_warm_set() noexcept;
   Outcome active_set(const Problem& p, bool warm) noexcept;
   void keep_active_set() noexcept;
   SolveInfo solve_proximal(const Problem& p, Eigen::Ref<VectorX> x, SolveInfo info) noexcept;
