@@ -240,10 +240,8 @@ void Controller::Impl::build(const PluginRegistry& registry) {
                                      " values (the robot's dof), got " +
                                      std::to_string(assembly.robot.q0.size()));
   }
-  q0 = VectorX::Zero(dof);
+  q0 = vfkit::initial_configuration(*robot, assembly.robot.q0);
   for (int j = 0; j < dof; ++j) {
-    q0[j] = assembly.robot.q0.empty() ? std::clamp(0.0, q_lower[j], q_upper[j])
-                                      : assembly.robot.q0[static_cast<std::size_t>(j)];
     if (assembly.bounds.joint_limits && !(q0[j] >= q_lower[j] && q0[j] <= q_upper[j])) {
       std::ostringstream msg;
       msg << "expected a configuration within the robot's joint limits, got " << q0[j]
@@ -1124,6 +1122,17 @@ int Controller::frame_index(const std::string& name) const {
 }
 Solver& Controller::solver() noexcept { return *impl_->solver; }
 const UserCommand& Controller::user_command() const noexcept { return impl_->user; }
+
+VectorX initial_configuration(const Robot& robot, const std::vector<double>& q0) {
+  const JointLimits& limits = robot.joint_limits();
+  VectorX q(robot.dof());
+  for (int j = 0; j < robot.dof(); ++j) {
+    q[j] = static_cast<int>(q0.size()) == robot.dof()
+               ? q0[static_cast<std::size_t>(j)]
+               : std::clamp(0.0, limits.lower[j], limits.upper[j]);
+  }
+  return q;
+}
 const FixtureLayout& Controller::fixture_layout(int index) const noexcept {
   return impl_->fixtures[static_cast<std::size_t>(index)].layout;
 }

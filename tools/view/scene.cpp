@@ -15,6 +15,7 @@
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
 
+#include "vfkit/controller.h"
 #include "vfkit/fixture_errors.h"
 #include "vfkit/fixture_layout.h"
 #include "vfkit/sdk/errors.h"
@@ -474,17 +475,7 @@ const std::vector<std::string>& SceneSampler::joint_names() const noexcept {
 }
 
 VectorX SceneSampler::initial_configuration() const {
-  // q0 as the controller starts from it: as written, or zeros clamped into the limits.
-  const Robot& robot = impl_->errors.robot();
-  const std::vector<double>& q0 = impl_->assembly.robot.q0;
-  VectorX q = VectorX::Zero(robot.dof());
-  for (int j = 0; j < robot.dof(); ++j) {
-    const std::size_t k = static_cast<std::size_t>(j);
-    q[j] = k < q0.size()
-               ? q0[k]
-               : std::clamp(0.0, robot.joint_limits().lower[j], robot.joint_limits().upper[j]);
-  }
-  return q;
+  return vfkit::initial_configuration(impl_->errors.robot(), impl_->assembly.robot.q0);
 }
 
 Json SceneSampler::sample(const VectorX& q, const std::vector<double>& slacks) {

@@ -75,6 +75,11 @@ struct CycleResult {
   Vector6 feedback_wrench = Vector6::Zero();
 };
 
+/// The configuration a controller starts from: `q0` as the file writes it (RobotSpec::q0), or,
+/// when it is empty, zeros clamped into the robot's joint limits. A `q0` of another length than
+/// the robot's dof is taken as empty here; the Controller refuses it.
+VectorX initial_configuration(const Robot& robot, const std::vector<double>& q0);
+
 /// The controller of one fixture assembly. Built once (loads plugins, sizes everything, may
 /// throw InputError); step() is real-time safe: noexcept, no heap allocation, no logging.
 class Controller {
