@@ -183,16 +183,54 @@ TEST(FixturePose, BadPosesAreRefusedAndTheIdentityIsNotAMove) {
   EXPECT_TRUE(pose.moved());
 }
 
-TEST(FixturePose, AFixtureOnAClosestPointFrameCannotMove) {
-  PluginRegistry registry;
-  register_assembly_section(kScenarioKey);  // the file's simulated user, unused here
-  Controller c(load_assembly(std::string(VFKIT_SOURCE_DIR) + "/configs/port_and_path.json"),
-               registry);
-  const FixturePose pose = pose_of(test_pose());
-  EXPECT_TRUE(c.set_fixture_pose(0, pose)) << "path, on the tip frame";
-  EXPECT_FALSE(c.set_fixture_pose(1, pose)) << "port, on the shaft's closest_point frame";
-  EXPECT_FALSE(c.set_fixture_pose(3, pose)) << "no fixture 3";
-  EXPECT_FALSE(c.fixture_pose(1).moved());
+// A port re-registered, written as a point the shaft's closest point must stay near: the pose
+// moves the primitive's point and the closest_point frame's target together, and the loop is
+// the one of the port moved in the file. (The port primitive's error, the distance from the
+// port to the shaft line, does not depend on where along the line the frame point is; this
+// one does.)
+TEST(FixturePose, APortMovedByAPoseMovesItsClosestPointFrameAsTheFileWould) {
+  const Isometry3 X = test_pose();
+  // The shaft is the last link (the tip frame's x axis); the port sits on it, 0.1 m before the
+  // tip, at q0.
+  double angle = 0.0;
+  for (double q : kQ0) angle += q;
+  const Vector3 along(std::cos(angle), std::sin(angle), 0.0);
+  const Vector3 port_base = tip_at_q0() - 0.1 * along;
+  for (const std::string form : {"linear", "nonlinear"}) {
+    SCOPED_TRACE(form);
+    // As for the point: the linear form's polyhedron turns with the pose, so it is shifted only.
+    const Isometry3 pose = form == "linear" ? Isometry3(Eigen::Translation3d(X.translation())) : X;
+    auto port_arm = [&](const Vector3& port) {
+      Json doc = arm({{"name", "port"},
+                      {"primitive", "stay_on_point"},
+                      {"frame", "shaft"},
+                      {"weight", 0.0},
+                      {"params", {{"point", vec(port)}}},
+                      {"constraint", {{"form", form}, {"preferred", 0.001}}}},
+                     form == "linear" ? "qp" : "sqp");
+      doc["frames"].push_back({{"name", "shaft"},
+                               {"type", "closest_point"},
+                               {"link", "tip"},
+                               {"line_direction", {1.0, 0.0, 0.0}},
+                               {"target", vec(port)}});
+      return doc;
+    };
+    Pair pair(port_arm(pose.inverse() * port_base), port_arm(port_base));
+    ASSERT_TRUE(pair.moved.set_fixture_pose(0, pose_of(pose)));
+    int ok = 0;
+    // Pushed sideways against the port and along the shaft.
+    const Vector3 push = 4.0 * Vector3(-along.y(), along.x(), 0.0) + 2.0 * along;
+    // The two problems differ by the rounding of the moved geometry; sqp's stopping rule
+    // carries it to 3e-9 rad of dq (measured), qp's to 1e-14.
+    EXPECT_LE(largest_difference(pair, push, 300, &ok), form == "linear" ? 1e-9 : 1e-8);
+    EXPECT_EQ(ok, 300);
+    // The shaft reached the port's boundary in both. Had the frame's target stayed where the
+    // file put it (0.13 m away), the frame point would be the shaft point closest to that
+    // place, centimetres from the moved port.
+    EXPECT_GT(pair.in_file.fixture_reports()[0].nominal_error, 0.0009);
+    EXPECT_NEAR(pair.moved.fixture_reports()[0].nominal_error,
+                pair.in_file.fixture_reports()[0].nominal_error, 1e-9);
+  }
 }
 
 TEST(FixturePose, MovingAFixtureEveryCycleAllocatesNothing) {

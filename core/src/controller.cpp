@@ -1141,7 +1141,7 @@ bool Controller::set_fixture_pose(int index, const FixturePose& pose) noexcept {
   Impl& s = *impl_;
   if (index < 0 || index >= static_cast<int>(s.fixtures.size())) return false;
   Fixture& f = s.fixtures[static_cast<std::size_t>(index)];
-  if (s.assembly.frames[static_cast<std::size_t>(f.frame)].type == "closest_point") return false;
+  follow_fixture_pose(*s.frames[static_cast<std::size_t>(f.frame)], pose.X_base_fixture());
   f.pose = pose;
   s.truth->set_pose(index, pose);
   return true;

@@ -101,7 +101,11 @@ bool FixtureErrors::evaluate(const Eigen::Ref<const VectorX>& q,
 }
 
 void FixtureErrors::set_pose(int index, const FixturePose& pose) noexcept {
-  impl_->entries[static_cast<std::size_t>(index)].pose = pose;
+  Impl::Entry& e = impl_->entries[static_cast<std::size_t>(index)];
+  e.pose = pose;
+  if (e.frame >= 0) {
+    follow_fixture_pose(*impl_->frames[static_cast<std::size_t>(e.frame)], pose.X_base_fixture());
+  }
 }
 
 const FrameState& FixtureErrors::frame_state(int index) const noexcept {

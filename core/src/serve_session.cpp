@@ -59,13 +59,6 @@ ServeSession::ServeSession(Controller& controller, const SessionOptions& options
     throw InputError("serve", "late factor, timeout periods and max jump must be positive");
   }
   period_ns_ = static_cast<std::int64_t>(std::llround(controller.assembly().period * 1e9));
-  const Assembly& a = controller.assembly();
-  for (int i = 0; i < fixtures_; ++i) {
-    const std::string& frame = a.fixtures[static_cast<std::size_t>(i)].frame;
-    for (const FrameSpec& f : a.frames) {
-      if (f.name == frame) movable_[static_cast<std::size_t>(i)] = f.type != "closest_point";
-    }
-  }
   q_.setZero(dof_);
   dq_.setZero(dof_);
   // No command was sent yet: a hold before the first sync has no position to name.
@@ -190,7 +183,6 @@ bool ServeSession::apply_updates() noexcept {
   const protocol::State& s = state_;
   for (int k = 0; k < s.update_count; ++k) {
     const protocol::FixtureUpdate& u = s.updates[static_cast<std::size_t>(k)];
-    if (!movable_[u.fixture]) return false;
     FixturePose& pose = pending_[static_cast<std::size_t>(k)];
     pose = controller_.fixture_pose(u.fixture);
     if ((u.flags & protocol::kUpdatePose) != 0) {

@@ -41,7 +41,7 @@ bool LinkFrame::update(const Robot& robot, FrameState& state) const noexcept {
   return state.p_base.allFinite() && state.R_base.allFinite() && state.J_base.allFinite();
 }
 
-ClosestPointFrame::ClosestPointFrame(const FrameSpec& spec) : spec_(spec) {
+ClosestPointFrame::ClosestPointFrame(const FrameSpec& spec) : spec_(spec), target_(spec.target) {
   direction_link_ = spec.line_direction.normalized();
   R_link_frame_ =
       Eigen::Quaterniond::FromTwoVectors(Vector3::UnitZ(), direction_link_).toRotationMatrix();
@@ -60,11 +60,17 @@ bool ClosestPointFrame::update(const Robot& robot, FrameState& state) const noex
   const Isometry3& X_base_link = robot.link_pose(link_);
   const Vector3 origin_base = X_base_link * spec_.line_origin;
   const Vector3 direction_base = X_base_link.linear() * direction_link_;
-  const double t = std::clamp(direction_base.dot(spec_.target - origin_base), min_, max_);
+  const double t = std::clamp(direction_base.dot(target_ - origin_base), min_, max_);
   state.p_base = origin_base + t * direction_base;
   state.R_base.noalias() = X_base_link.linear() * R_link_frame_;
   robot.point_jacobian(link_, state.p_base, state.J_base);
   return state.p_base.allFinite() && state.R_base.allFinite() && state.J_base.allFinite();
+}
+
+void follow_fixture_pose(TaskFrame& frame, const Isometry3& X_base_fixture) noexcept {
+  if (auto* closest = dynamic_cast<ClosestPointFrame*>(&frame)) {
+    closest->move_target(X_base_fixture);
+  }
 }
 
 std::unique_ptr<TaskFrame> make_task_frame(const FrameSpec& spec) {

@@ -31,14 +31,26 @@ class ClosestPointFrame final : public TaskFrame {
   explicit ClosestPointFrame(const FrameSpec& spec);
   void configure(const Robot& robot, FrameState& state) override;
   bool update(const Robot& robot, FrameState& state) const noexcept override;
+  /// Places the target at X_base_fixture times the file's target: the port of a fixture on
+  /// this frame moved by its pose (fixture_pose.h), so the frame stays the shaft point closest
+  /// to the port where it now is. Real-time safe.
+  void move_target(const Isometry3& X_base_fixture) noexcept {
+    target_ = X_base_fixture * spec_.target;
+  }
 
  private:
   FrameSpec spec_;
+  Vector3 target_;  ///< base frame (m): spec_.target, or where a fixture's pose moved it
   int link_ = -1;
   Vector3 direction_link_ = Vector3::UnitZ();
   Matrix3 R_link_frame_ = Matrix3::Identity();
   double min_ = -kInfinity, max_ = kInfinity;
 };
+
+/// What a fixture's pose does to the frame it is on: a closest_point frame's target moves with
+/// it (ClosestPointFrame::move_target); a link frame is the robot's, and does not. Real-time
+/// safe.
+void follow_fixture_pose(TaskFrame& frame, const Isometry3& X_base_fixture) noexcept;
 
 /// Makes the frame `spec` describes.
 std::unique_ptr<TaskFrame> make_task_frame(const FrameSpec& spec);

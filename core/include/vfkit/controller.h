@@ -128,9 +128,10 @@ class Controller {
   /// The band stiffness of fixture `index` (N/m or N m/rad; FixtureReport::stiffness).
   double fixture_stiffness(int index) const noexcept;
   /// Moves fixture `index`'s geometry to `pose` (X_base_fixture and the registration margin,
-  /// fixture_pose.h) from the next step on. Real-time safe: noexcept, no allocation. Returns
-  /// false and changes nothing for an unknown index, or a fixture on a closest_point frame
-  /// (its frame's target is a base-frame point, which the pose would have to move too).
+  /// fixture_pose.h) from the next step on. On a closest_point frame the frame's target (the
+  /// port) moves with it, X_base_fixture times the file's target, for every fixture on that
+  /// frame. Real-time safe: noexcept, no allocation. Returns false and changes nothing for an
+  /// unknown index.
   bool set_fixture_pose(int index, const FixturePose& pose) noexcept;
   /// The pose of fixture `index` (identity, margin 0, unless set).
   const FixturePose& fixture_pose(int index) const noexcept;

@@ -96,7 +96,6 @@ class ServeSession {
   Vector6 wrench_ = Vector6::Zero();
   protocol::State state_;
   std::array<FixturePose, protocol::kMaxFixtures> pending_{};  // updates checked, to apply
-  std::array<bool, protocol::kMaxFixtures> movable_{};         // not on a closest_point frame
   protocol::Command command_;
   std::array<std::uint64_t, protocol::kLinkStatusCount> counts_{};
   std::uint64_t cycles_ = 0;
