@@ -168,6 +168,42 @@ TEST(FixturePose, AMarginShrinksTheRegionAsASmallerRadiusInTheFileDoes) {
       << "held 1 mm above the plane";
 }
 
+// On the true kinematics too: a ball of 2 cm with a 1 cm margin is the ball of 1 cm. Pushed
+// out with steps of 1 cm, whose linearisation overshoots the boundary (the correction loop
+// re-solves), the true distance stays within 1 cm plus the tolerance.
+TEST(FixturePose, AMarginHoldsOnTheTrueKinematicsAsASmallerRadiusInTheFileDoes) {
+  const Vector3 x0_base = tip_at_q0();
+  auto ball = [&](double preferred) {
+    return Json{{"name", "point"},
+                {"primitive", "stay_on_point"},
+                {"frame", "tip"},
+                {"weight", 0.0},
+                {"params", {{"point", vec(x0_base)}}},
+                {"constraint", {{"form", "nonlinear"}, {"preferred", preferred}}}};
+  };
+  Pair pair(arm(ball(0.02), "sqp"), arm(ball(0.01), "sqp"));
+  ASSERT_TRUE(pair.moved.set_fixture_pose(0, pose_of(Isometry3::Identity(), 0.01)));
+  VectorX q = pair.moved.initial_configuration(), dq(3), dq_file(3);
+  VectorX q_file = q;
+  int corrections = 0;
+  for (int k = 0; k < 100; ++k) {
+    // 50 N, turning: the desired 1 cm per cycle slides along the boundary.
+    const double a = 0.1 * k;
+    const Vector6 w = (Vector6() << 50.0 * std::cos(a), 50.0 * std::sin(a), 0, 0, 0, 0).finished();
+    const CycleResult r = pair.moved.step(q, w, dq);
+    const CycleResult r_file = pair.in_file.step(q_file, w, dq_file);
+    ASSERT_EQ(r.status, CycleStatus::ok) << "cycle " << k << ": " << r.reason;
+    ASSERT_EQ(r_file.status, CycleStatus::ok) << "cycle " << k;
+    corrections += r.corrections;
+    EXPECT_LE(pair.moved.fixture_reports()[0].true_error, 0.01 + kDefaultLengthTolerance)
+        << "cycle " << k << ": within the margin's boundary on the true kinematics";
+    EXPECT_LE((dq - dq_file).lpNorm<Eigen::Infinity>(), 1e-8) << "cycle " << k;
+    q += dq;
+    q_file += dq_file;
+  }
+  EXPECT_GT(corrections, 0) << "the linearisation overshot and was corrected";
+}
+
 TEST(FixturePose, BadPosesAreRefusedAndTheIdentityIsNotAMove) {
   FixturePose pose;
   EXPECT_FALSE(pose.moved());

@@ -697,15 +697,23 @@ double Controller::Impl::check_solution(int& culprit) const noexcept {
 // boundary is the enforced limit's outer radius plus the fixture's tolerance; a fixture
 // already past it at q (pushed there, or a start outside) passes if it does not go further
 // out. Infinite if the kinematics fail at q_candidate.
+// How far a fixture's true error may reach (region units): the enforced limit pulled in by the
+// registration margin (the anatomy may be that much closer than registered), plus the
+// fixture's tolerance.
+namespace {
+double true_edge(const Fixture& f) noexcept {
+  return f.layout.enforced_limit.outer - f.pose.margin() + f.layout.tolerance;
+}
+}  // namespace
+
 double Controller::Impl::true_excess(const Eigen::Ref<const VectorX>& q_candidate,
                                      int& culprit) noexcept {
   culprit = -1;
   if (!truth->evaluate(q_candidate, error_next)) return std::numeric_limits<double>::infinity();
   double worst = -std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < fixtures.size(); ++i) {
-    const FixtureLayout& layout = fixtures[i].layout;
-    if (!layout.constrained()) continue;
-    const double edge = layout.enforced_limit.outer + layout.tolerance;
+    if (!fixtures[i].layout.constrained()) continue;
+    const double edge = true_edge(fixtures[i]);
     double excess = error_next[i] - edge;
     if (error_now[i] > edge) excess = error_next[i] - error_now[i];
     if (!(excess <= worst)) {
@@ -745,8 +753,7 @@ bool Controller::Impl::hold_true_boundaries(const Eigen::Ref<const VectorX>& q,
     for (std::size_t i = 0; i < fixtures.size(); ++i) {
       Fixture& f = fixtures[i];
       if (!f.layout.constrained()) continue;
-      const double edge = f.layout.enforced_limit.outer + f.layout.tolerance;
-      const double past = error_next[i] - std::max(edge, error_now[i]);
+      const double past = error_next[i] - std::max(true_edge(f), error_now[i]);
       if (past > 0.0) {
         f.shrink += past + f.layout.tolerance;
         write_levels(f);
@@ -1088,7 +1095,7 @@ void Controller::check_initial_configuration() {
     const FixtureLayout& layout = s.fixtures[i].layout;
     if (!layout.constrained()) continue;
     const double error = s.error_next[i];
-    const double edge = layout.enforced_limit.outer;
+    const double edge = layout.enforced_limit.outer - s.fixtures[i].pose.margin();
     if (!(error <= edge + layout.tolerance)) {
       std::ostringstream msg;
       msg << "fixture '" << s.fixtures[i].name << "' starts outside its forbidden boundary: error "

@@ -37,8 +37,9 @@ struct FixtureReport {
   /// error_after minus the limit as written. <= 0 on an ok cycle, but for a linear fixture
   /// with `polytope: circumscribed`, whose corners reach past the limit.
   double constraint = 0.0;
-  /// ||e|| (or e) on the robot's true kinematics at q + dq: at most the enforced limit plus
-  /// the fixture's tolerance on an ok cycle (docs/safety.md). 0 if unconstrained.
+  /// ||e|| (or e) on the robot's true kinematics at q + dq: at most the enforced limit less the
+  /// fixture's registration margin, plus its tolerance, on an ok cycle (docs/safety.md). 0 if
+  /// unconstrained.
   double true_error = 0.0;
   double slack = 0.0;       ///< largest slack used (region units, both forms)
   double objective = 0.0;   ///< w_i ||rows dx - target||^2 after dq

@@ -14,7 +14,8 @@
 /// whose geometry was moved in its file.
 ///
 /// The margin (region units, >= 0) is the registration's stated uncertainty: it pulls the
-/// fixture's forbidden boundary (and for a soft fixture its band first) in by that much.
+/// fixture's forbidden boundary (and for a soft fixture its band first) in by that much, in
+/// the problem and in the controller's check on the true kinematics.
 
 #include "vfkit/sdk/primitive.h"
 #include "vfkit/sdk/task_frame.h"
