@@ -46,7 +46,7 @@ TEST(Assembly, ParsesEveryEntryWithDefaults) {
   EXPECT_EQ(a.robot.plugin, "planar_nlink");
   EXPECT_EQ(a.robot.q0, (std::vector<double>{0.1, 0.2}));
   ASSERT_EQ(a.frames.size(), 2u);
-  EXPECT_EQ(a.frames[1].type, "closest_point");
+  EXPECT_EQ(a.frames[1].type, FrameType::closest_point);
   EXPECT_EQ(a.frames[1].segment, (std::vector<double>{-0.1, 0.0}));
   ASSERT_EQ(a.fixtures.size(), 2u);
   ASSERT_TRUE(a.fixtures[0].constraint);

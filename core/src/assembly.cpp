@@ -32,7 +32,8 @@ void RobotSpec::describe(ParamSchema<RobotSpec>& s) {
 
 void FrameSpec::describe(ParamSchema<FrameSpec>& s) {
   s.add("name", &FrameSpec::name, {.description = "frame name, unique", .required = true});
-  s.choice("type", &FrameSpec::type, {"link", "closest_point"},
+  s.choice("type", &FrameSpec::type,
+           {{"link", FrameType::link}, {"closest_point", FrameType::closest_point}},
            {.description = "link: fixed on a link; closest_point: the point of a line fixed on "
                            "a link (the tool shaft) closest to a target point (the port)"});
   s.add("link", &FrameSpec::link,
@@ -57,6 +58,10 @@ void FrameSpec::describe(ParamSchema<FrameSpec>& s) {
          .description = "closest_point: [min, max] distance along the line from line_origin "
                         "(empty: the whole line)",
          .max_items = 2});
+}
+
+const char* to_string(FrameType type) noexcept {
+  return type == FrameType::link ? "link" : "closest_point";
 }
 
 const char* to_string(ConstraintForm form) noexcept {

@@ -112,11 +112,11 @@ void check_frame_requirement(const FrameRequirement& need, const Assembly& assem
   if (!need.closest_point) return;
   const FrameSpec& f = assembly.frames[static_cast<std::size_t>(frame)];
   const std::string where = "frames[" + std::to_string(frame) + "]";
-  if (f.type != "closest_point") {
+  if (f.type != FrameType::closest_point) {
     throw InputError(path + ".frame", "primitive '" + spec.primitive +
                                           "' needs a closest_point "
                                           "frame (the shaft point nearest its target); frame '" +
-                                          f.name + "' is of type " + f.type);
+                                          f.name + "' is of type " + to_string(f.type));
   }
   const double gap = (f.target - need.target).norm();
   if (!(gap <= 1e-12 * (1.0 + need.target.norm()))) {

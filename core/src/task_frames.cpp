@@ -74,7 +74,7 @@ void follow_fixture_pose(TaskFrame& frame, const Isometry3& X_base_fixture) noex
 }
 
 std::unique_ptr<TaskFrame> make_task_frame(const FrameSpec& spec) {
-  if (spec.type == "closest_point") return std::make_unique<ClosestPointFrame>(spec);
+  if (spec.type == FrameType::closest_point) return std::make_unique<ClosestPointFrame>(spec);
   return std::make_unique<LinkFrame>(spec);
 }
 

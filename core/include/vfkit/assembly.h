@@ -33,11 +33,16 @@ struct RobotSpec {
   static void describe(ParamSchema<RobotSpec>& s);
 };
 
+/// The kinds of task frame (FrameSpec).
+enum class FrameType { link, closest_point };
+/// "link" or "closest_point": the word of the file.
+const char* to_string(FrameType type) noexcept;
+
 /// A task frame. `link`: fixed on a link at an offset. `closest_point`: on the line (the tool
 /// shaft) fixed on a link, the point closest to `target`, recomputed every cycle.
 struct FrameSpec {
   std::string name;
-  std::string type = "link";
+  FrameType type = FrameType::link;
   std::string link;
   Vector3 position = Vector3::Zero();  ///< offset of the frame origin in the link frame (m)
   Vector3 rpy = Vector3::Zero();       ///< offset rotation, roll-pitch-yaw about x, y, z (rad)
