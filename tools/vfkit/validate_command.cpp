@@ -45,8 +45,7 @@ int run(const Args& args) {
       for (std::size_t i = 0; i < controller.assembly().fixtures.size(); ++i) {
         const FixtureLayout& f = controller.fixture_layout(static_cast<int>(i));
         if (!f.constrained()) continue;
-        std::cout << "  " << controller.assembly().fixtures[i].name << ": "
-                  << (f.linear() ? "linear" : "nonlinear");
+        std::cout << "  " << controller.assembly().fixtures[i].name << ": " << to_string(f.form);
         if (f.linear() && f.shape != ErrorShape::halfspace) {
           std::cout << ", " << f.rows << " hyperplanes " << to_string(f.fit);
         }

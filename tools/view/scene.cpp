@@ -80,24 +80,12 @@ std::vector<Vector3> enforced_region(const FixtureLayout& layout, double r, int 
   return exact_region(dim, r, points);
 }
 
-const char* form_name(ConstraintForm form) {
-  switch (form) {
-    case ConstraintForm::linear:
-      return "linear";
-    case ConstraintForm::nonlinear:
-      return "nonlinear";
-    case ConstraintForm::none:
-      break;
-  }
-  return "none";
-}
-
 Json fixture_description(const FixtureSpec& spec, const FixtureLayout& layout, int points) {
   Json f = {{"name", spec.name},
             {"primitive", spec.primitive},
             {"frame", spec.frame},
             {"constrained", layout.constrained()},
-            {"form", form_name(layout.form)}};
+            {"form", to_string(layout.form)}};
   if (!layout.constrained()) return f;
   const bool exact = !(layout.linear() && layout.dim >= 2);
   f["soft"] = layout.soft;
