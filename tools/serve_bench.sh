@@ -2,7 +2,8 @@
 # The round-trip latency of `vfkit serve` over loopback (docs/serve.md): a simulated robot at the
 # assembly's period (1 kHz) for SECONDS (default 60), once as an ordinary process and once with
 # --realtime (mlockall + SCHED_FIFO, where the system grants them; the run says what it got).
-# Writes docs/serve_results.md (RESULTS=path elsewhere) with the date, commit, host and load.
+# Writes docs/serve_results.md (RESULTS=path elsewhere) with the commit and host; prints the load
+# before and after (for the commit message that records the results).
 #
 #   tools/serve_bench.sh        # 60 s each
 #   tools/serve_bench.sh 10
@@ -22,6 +23,7 @@ run() {
   [[ $rc -le 1 ]] || exit "$rc"
 }
 
+echo "load before: $(cut -d' ' -f1-3 /proc/loadavg)" >&2
 {
   echo "# vfkit serve: round-trip latency"
   echo
@@ -30,11 +32,9 @@ run() {
   echo "sending a state to it receiving the command, over loopback UDP, on one machine."
   echo
   echo '```'
-  echo "date: $(date -u '+%Y-%m-%d %H:%M UTC')"
   echo "commit: $(git describe --always --dirty 2>/dev/null || echo unknown)"
   echo "command: tools/serve_bench.sh $seconds ($fixture)"
   echo "host: $(uname -n), $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), kernel $(uname -r)"
-  echo "load before: $(cut -d' ' -f1-3 /proc/loadavg)"
   echo '```'
   echo
   echo "### ordinary process"
@@ -48,10 +48,7 @@ run() {
   echo '```'
   run --realtime
   echo '```'
-  echo
-  echo '```'
-  echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
-  echo '```'
 } > "$results.tmp"
+echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)" >&2
 mv "$results.tmp" "$results"
 echo "wrote $results" >&2
