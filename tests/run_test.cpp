@@ -96,7 +96,7 @@ TEST(Scenario, IsASectionOfTheFileThatThisLibraryRegistersAndChecks) {
       {{"duration", 2.0}, {"force", {{"profile", "constant"}, {"wrench", {1, 0, 0, 0, 0, 0}}}}},
       std::filesystem::temp_directory_path() / "vfkit_run_test");
   ASSERT_EQ(a.sections.count(kScenarioKey), 1u);
-  EXPECT_EQ(a.sections.at(kScenarioKey).at("duration"), 2.0);
+  EXPECT_EQ(scenario_section(a).at("duration"), 2.0);
   EXPECT_EQ(parse_scenario(a).duration, 2.0);
   // ...and the runner checks it.
   EXPECT_EQ(scenario_error(5), "bad.json: scenario: expected an object of parameters, got 5");
@@ -435,7 +435,7 @@ TEST(ShippedConfigs, EveryOneValidatesAndRunsWithoutAFailureOrAHardViolation) {
       if (entry.path().extension() != ".json") continue;
       SCOPED_TRACE(entry.path().string());
       const Assembly assembly = load_assembly(entry.path());
-      if (!assembly.sections.count(kScenarioKey)) continue;
+      if (scenario_section(assembly).is_null()) continue;
       Runner runner(assembly, registry(), 0.3);
       runner.controller().check_initial_configuration();
       runner.run();

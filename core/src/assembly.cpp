@@ -76,13 +76,6 @@ const char* to_string(ConstraintForm form) noexcept {
   return "unknown";
 }
 
-std::optional<ConstraintForm> constraint_form(const std::string& word) noexcept {
-  for (ConstraintForm form : {ConstraintForm::linear, ConstraintForm::nonlinear}) {
-    if (word == to_string(form)) return form;
-  }
-  return std::nullopt;
-}
-
 const char* to_string(PolytopeFit fit) noexcept {
   return fit == PolytopeFit::inscribed ? "inscribed" : "circumscribed";
 }
@@ -287,6 +280,12 @@ std::string indexed(const char* array, std::size_t i) {
   return std::string(array) + "[" + std::to_string(i) + "]";
 }
 
+// The schema of Assembly::describe, built once.
+const ParamSchema<Assembly>& assembly_schema() {
+  static const ParamSchema<Assembly> schema;
+  return schema;
+}
+
 // The keys of register_assembly_section(). Guarded: libraries may load on any thread.
 struct SectionRegistry {
   std::mutex mutex;
@@ -338,7 +337,7 @@ void complete_assembly(Assembly& a) {
 void check_assembly(const Assembly& a) {
   // The ranges and choices of every entry, as describe() declares them, for an Assembly
   // built in code (a parsed one has passed them already).
-  static const ParamSchema<Assembly> schema;
+  const ParamSchema<Assembly>& schema = assembly_schema();
   schema.check(a);
 
   std::set<std::string> frame_names;
@@ -392,7 +391,7 @@ void check_assembly(const Assembly& a) {
 }
 
 void register_assembly_section(const std::string& key) {
-  static const ParamSchema<Assembly> schema;
+  const ParamSchema<Assembly>& schema = assembly_schema();
   for (const ParamInfo& info : schema.infos()) {
     if (info.name == key) return;  // the core's own key stays the core's
   }
@@ -461,7 +460,7 @@ Json read_json_file(const fs::path& file) {
 }
 
 Assembly parse_assembly(const Json& document, const fs::path& base_dir, const std::string& label) {
-  static const ParamSchema<Assembly> schema;
+  const ParamSchema<Assembly>& schema = assembly_schema();
   Assembly assembly;
   try {
     if (!document.is_object()) {

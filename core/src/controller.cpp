@@ -692,20 +692,20 @@ double Controller::Impl::check_solution(int& culprit) const noexcept {
   return worst;
 }
 
-// How far the true errors at configuration `q_candidate` go past their forbidden boundaries
-// (region units; <= 0: every boundary holds), and the fixture that goes furthest. The
-// boundary is the enforced limit's outer radius plus the fixture's tolerance; a fixture
-// already past it at q (pushed there, or a start outside) passes if it does not go further
-// out. Infinite if the kinematics fail at q_candidate.
-// How far a fixture's true error may reach (region units): the enforced limit pulled in by the
-// registration margin (the anatomy may be that much closer than registered), plus the
-// fixture's tolerance.
+// How far a fixture's true error may reach (region units): the enforced limit's outer radius
+// pulled in by the registration margin (the anatomy may be that much closer than
+// registered), plus the fixture's tolerance.
 namespace {
 double true_edge(const Fixture& f) noexcept {
   return f.layout.enforced_limit.outer - f.pose.margin() + f.layout.tolerance;
 }
 }  // namespace
 
+// How far the true errors at configuration `q_candidate` go past their forbidden boundaries
+// (region units; <= 0: every boundary holds), and the fixture that goes furthest. The
+// boundary is true_edge(); a fixture already past it at q (pushed there, a start outside, a
+// margin set while inside it) passes if it does not go further out. Infinite if the
+// kinematics fail at q_candidate.
 double Controller::Impl::true_excess(const Eigen::Ref<const VectorX>& q_candidate,
                                      int& culprit) noexcept {
   culprit = -1;

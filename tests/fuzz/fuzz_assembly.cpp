@@ -104,7 +104,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       vfkit::Controller controller(assembly, registry);
       run_cycles(controller);
     }
-    if (assembly.sections.count(vfkit::kScenarioKey)) {
+    if (!vfkit::scenario_section(assembly).is_null()) {
       try {
         const vfkit::Scenario s = vfkit::parse_scenario(assembly);
         VFKIT_FUZZ_CHECK(s.duration > 0.0 && std::isfinite(s.duration), "scenario duration %g",

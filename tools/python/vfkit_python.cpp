@@ -420,10 +420,7 @@ PYBIND11_MODULE(vfkit, m) {
                                return out;
                              })
       .def_property_readonly("scenario",
-                             [](const Assembly& a) {
-                               const auto entry = a.sections.find(kScenarioKey);
-                               return from_json(entry == a.sections.end() ? Json() : entry->second);
-                             })
+                             [](const Assembly& a) { return from_json(scenario_section(a)); })
       .def(
           "plugins",
           [](const Assembly& a, const RegistryPtr& r) -> py::list {

@@ -201,7 +201,7 @@ std::vector<Row> bench_fixtures(const Args& args, const PluginRegistry& registry
   std::vector<Row> rows;
   for (const std::string& file : args.positional) {
     const Assembly assembly = load_assembly(file);
-    if (!assembly.sections.count(kScenarioKey)) {
+    if (scenario_section(assembly).is_null()) {
       throw InputError("scenario",
                        "required key is missing: `vfkit bench` replays the cycles of the "
                        "assembly's scenario (the simulated user: duration and force profile, "

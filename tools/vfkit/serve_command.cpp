@@ -53,7 +53,7 @@ int bench(Controller& controller, Server& server, double seconds, bool realtime,
   const long cycles = std::lround(seconds / a.period);
   ForceProfile force;
   double scenario_duration = 0.0;
-  if (a.sections.count(kScenarioKey)) {
+  if (!scenario_section(a).is_null()) {
     const Scenario scenario = parse_scenario(a);
     force = scenario.force;
     scenario_duration = scenario.duration;

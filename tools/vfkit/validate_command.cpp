@@ -25,7 +25,7 @@ int run(const Args& args) {
       std::string scenario = "no scenario";
       std::unique_ptr<Runner> runner;
       std::unique_ptr<Controller> own;
-      if (assembly.sections.count(kScenarioKey)) {
+      if (!scenario_section(assembly).is_null()) {
         runner = std::make_unique<Runner>(assembly, registry);
         scenario = "scenario " + runner->scenario().profile + " over " +
                    Json(runner->scenario().duration).dump() + " s, " +

@@ -64,8 +64,6 @@ enum class ConstraintForm {
 };
 /// "none", "linear" or "nonlinear": the word of the file.
 const char* to_string(ConstraintForm form) noexcept;
-/// The form a file names, or std::nullopt for any other word (a command-line option).
-std::optional<ConstraintForm> constraint_form(const std::string& word) noexcept;
 
 /// Which polytope of the linear form stands for a region (fixture_layout.h).
 enum class PolytopeFit { inscribed, circumscribed };

@@ -276,12 +276,15 @@ std::string label_of(const Assembly& a) {
 
 }  // namespace
 
-Scenario parse_scenario(const Assembly& assembly, double duration_override) {
+const Json& scenario_section(const Assembly& assembly) noexcept {
+  static const Json none;
   const auto entry = assembly.sections.find(kScenarioKey);
-  const Json none;
+  return entry == assembly.sections.end() ? none : entry->second;
+}
+
+Scenario parse_scenario(const Assembly& assembly, double duration_override) {
   try {
-    return parse_scenario_object(entry == assembly.sections.end() ? none : entry->second,
-                                 assembly.base_dir, duration_override);
+    return parse_scenario_object(scenario_section(assembly), assembly.base_dir, duration_override);
   } catch (const InputError& e) {
     throw e.within("scenario").in_file(label_of(assembly));
   }

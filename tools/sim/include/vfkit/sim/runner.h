@@ -82,6 +82,9 @@ struct Scenario {
 /// Assembly::sections.
 inline constexpr const char* kScenarioKey = "scenario";
 
+/// The assembly's scenario section as the file writes it; null if the file has none.
+const Json& scenario_section(const Assembly& assembly) noexcept;
+
 /// Reads the assembly's scenario. `duration_override` > 0 replaces the file's duration (and
 /// makes it optional). Throws InputError naming the file and the JSON path
 /// (`port.json: scenario.force.profile: expected one of: ...`).
