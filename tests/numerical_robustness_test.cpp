@@ -153,14 +153,14 @@ TEST(NumericalRobustness, NearSingularConfigurationsExtremeRadiiAndWeightsStayFi
     }
   }
   EXPECT_GT(ok, cases * 20 / 2);  // most cycles succeed: the test is not vacuous
-  // Per weight class (typical: qp 400 / 400 in each, lsi 360-389, sqp 280-340). qp must
+  // Per weight class (typical: qp and lsi 400 / 400 in each, sqp 350-400). qp and lsi must
   // finish every cycle: the damping is relative to the largest H_jj, so even at weight 1e6 the
   // null space is damped at the task directions' scale (an absolute 1e-8 would leave it 1e-14
-  // below them, numerically singular).
+  // below them, numerically singular); and the stretched arm's faces, all nearly parallel in
+  // dq, are where an NNLS whose blocking coefficient does not leave exactly would cycle.
   for (const double weight : {1e-6, 1.0, 1e6}) {
     EXPECT_EQ(tally["qp"][weight].first, tally["qp"][weight].second) << "weight " << weight;
-    EXPECT_GE(tally["lsi"][weight].first, tally["lsi"][weight].second * 85 / 100)
-        << "weight " << weight;
+    EXPECT_EQ(tally["lsi"][weight].first, tally["lsi"][weight].second) << "weight " << weight;
     EXPECT_GE(tally["sqp"][weight].first, tally["sqp"][weight].second * 65 / 100)
         << "weight " << weight;
   }

@@ -523,14 +523,24 @@ class LsiSolver final : public Solver {
           rejected = t;
           break;
         }
+        // Step from u towards z until the first passive coefficient reaches 0. That one
+        // leaves exactly: in floating point u + alpha (z - u) can stay a denormal above 0,
+        // and a column that never leaves repeats this step forever.
         double alpha = 1.0;
+        int blocking = -1;
         for (int i = 0; i < count; ++i) {
           const int j = list_[static_cast<std::size_t>(i)];
-          if (z_[i] <= 0.0) alpha = std::min(alpha, u_[j] / (u_[j] - z_[i]));
+          if (z_[i] > 0.0) continue;
+          const double step = u_[j] / (u_[j] - z_[i]);  // in [0, 1]: u_j > 0 >= z_i
+          if (blocking < 0 || step < alpha) {
+            alpha = std::min(step, 1.0);
+            blocking = j;
+          }
         }
         for (int i = 0; i < count; ++i) {
           const int j = list_[static_cast<std::size_t>(i)];
           u_[j] += alpha * (z_[i] - u_[j]);
+          if (j == blocking) u_[j] = 0.0;
           if (u_[j] <= 0.0) {
             u_[j] = 0.0;
             passive_[static_cast<std::size_t>(j)] = 0;
