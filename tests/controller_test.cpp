@@ -286,13 +286,15 @@ TEST(Controller, AStartOutsideTheJointLimitsIsAnInputError) {
 }
 
 TEST(Controller, AProblemTooLargeToHoldIsAnInputErrorNotAnAllocationFailure) {
-  // 8 soft fixtures of 256 faces (a slack per face) on a 1000-joint arm: n = 3048 variables,
-  // m = 2048 rows, (n + m) n = 15.5 million entries in H and A, past the 8.4 million cap.
+  // 8 soft fixtures of 256 faces (the paper's slack per face) on a 1000-joint arm: n = 3048
+  // variables, m = 2048 rows, (n + m) n = 15.5 million entries in H and A, past the 8.4 million
+  // cap.
   Json doc = point_assembly({{"form", "linear"},
                              {"hyperplanes", 256},
                              {"preferred", 0.001},
                              {"limit", 0.002},
-                             {"slack_weight", 1.0}});
+                             {"slack_weight", 1.0},
+                             {"band", "per_face"}});
   doc["robot"]["params"]["links"] = std::vector<double>(1000, 0.001);
   doc["robot"].erase("q0");
   const Json point = doc["fixtures"][0];
@@ -435,15 +437,15 @@ TEST(Controller, TheDefaultStepBoundFollowsTheSmallestRegion) {
   for (int j = 0; j < 3; ++j) EXPECT_NEAR(p.ub[j], std::sqrt(0.002), 1e-15);
 }
 
-// The slack is the penetration d in both forms (along a linear face, past the nonlinear
-// ball's radius) and its bound is the band: at equilibrium the push balances the slack's cost,
-// w_f k F T = w_s^2 d.
+// The slack is the penetration d past the preferred ball in both forms (the linear form's
+// radial row, the nonlinear form's ball) and its bound is the band: at equilibrium the push
+// balances the slack's cost, w_f k F T = w_s^2 d.
 TEST(Controller, OneSlackWeightMeansTheSamePenaltyInBothForms) {
   for (double slack_weight : {0.3, 1.0, 1e3}) {
     double penetration[2] = {0, 0};
     for (int form = 0; form < 2; ++form) {
       Json doc = point_assembly({{"form", form == 0 ? "linear" : "nonlinear"},
-                                 {"hyperplanes", 6},  // a cube: the +y face meets the push
+                                 {"hyperplanes", 6},  // a cube: it holds the limit
                                  {"preferred", 0.001},
                                  {"limit", 0.003},
                                  {"slack_weight", slack_weight}});
@@ -459,8 +461,7 @@ TEST(Controller, OneSlackWeightMeansTheSamePenaltyInBothForms) {
         ASSERT_EQ(c.step(q, force, dq).status, CycleStatus::ok);
         q += dq;
       }
-      // Past the preferred boundary along the push: the cube's +y face, or the ball.
-      penetration[form] = c.fixture_reports()[0].nominal_error - c.fixture_layout(0).level(0.001);
+      penetration[form] = c.fixture_reports()[0].nominal_error - 0.001;
     }
     // w_f = 1 (follow_input), k T = 1e-5 m/N, F = 2 N.
     const double push = 1e-5 * 2.0 / (slack_weight * slack_weight);

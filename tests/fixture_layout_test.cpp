@@ -14,8 +14,10 @@
 namespace vfkit {
 namespace {
 
-ConstraintSpec linear(int hyperplanes, double preferred, double limit, PolytopeFit fit) {
+ConstraintSpec linear(int hyperplanes, double preferred, double limit, PolytopeFit fit,
+                      BandSlack band = BandSlack::per_face) {
   ConstraintSpec c;
+  c.band = band;
   c.form = ConstraintForm::linear;
   c.hyperplanes = hyperplanes;
   c.preferred = preferred;
@@ -55,7 +57,9 @@ TEST(FixtureLayout, TheInscribedPolytopeNeverReachesPastTheLimitForAnyN) {
     for (int n = shape == ErrorShape::polygon ? 3 : 4; n <= 64; ++n) {
       const FixtureLayout f = make_fixture_layout(
           linear(n, preferred, limit, PolytopeFit::inscribed), shape, RegionUnit::length);
+      ASSERT_EQ(f.faces, n);
       ASSERT_EQ(f.rows, n);
+      ASSERT_EQ(f.slacks, n);  // the paper's slack per face
       const double h_limit = f.level(limit), h_preferred = f.level(preferred);
       const double reach = sampled_reach(f, h_limit, rng);
       EXPECT_LE(reach, limit * (1 + 1e-12)) << to_string(shape) << " N = " << n;
@@ -72,6 +76,46 @@ TEST(FixtureLayout, TheInscribedPolytopeNeverReachesPastTheLimitForAnyN) {
       }
     }
   }
+}
+
+// A radial band: the faces hold the limit and one more row, tangent to the preferred ball along
+// the cycle's error, carries the one slack; the preferred region is the ball itself.
+TEST(FixtureLayout, ARadialBandAddsOneRowWithTheOneSlackAndKeepsThePreferredBall) {
+  const double limit = 0.004, preferred = 0.001;
+  for (ErrorShape shape : {ErrorShape::polygon, ErrorShape::sphere}) {
+    for (int n : {4, 16, 64}) {
+      const FixtureLayout f = make_fixture_layout(
+          linear(n, preferred, limit, PolytopeFit::inscribed, BandSlack::radial), shape,
+          RegionUnit::length);
+      EXPECT_TRUE(f.radial_band);
+      EXPECT_EQ(f.faces, n);
+      EXPECT_EQ(f.rows, n + 1);
+      EXPECT_EQ(f.slacks, 1);
+      EXPECT_EQ(f.slack_row(0), n);
+      EXPECT_EQ(f.row_slack(n), 0);
+      EXPECT_EQ(f.row_slack(0), -1);
+      EXPECT_EQ(f.row_slack(n - 1), -1);
+      EXPECT_DOUBLE_EQ(f.preferred_level(), preferred);
+      EXPECT_GE(f.slack_bound(), kInfinity);  // the faces bound it
+      EXPECT_DOUBLE_EQ(f.enforced_preferred.inner, preferred);
+      EXPECT_DOUBLE_EQ(f.enforced_preferred.outer, preferred);
+      EXPECT_DOUBLE_EQ(f.enforced_limit.outer, limit);  // the faces, inscribed
+    }
+  }
+  // A hard region and a half-space have no radial row.
+  const FixtureLayout hard =
+      make_fixture_layout(linear(16, limit, limit, PolytopeFit::inscribed, BandSlack::radial),
+                          ErrorShape::polygon, RegionUnit::length);
+  EXPECT_FALSE(hard.radial_band);
+  EXPECT_EQ(hard.rows, 16);
+  EXPECT_EQ(hard.slacks, 0);
+  const FixtureLayout plane =
+      make_fixture_layout(linear(16, -0.002, 0.0, PolytopeFit::inscribed, BandSlack::radial),
+                          ErrorShape::halfspace, RegionUnit::length);
+  EXPECT_FALSE(plane.radial_band);
+  EXPECT_EQ(plane.rows, 1);
+  EXPECT_EQ(plane.slacks, 1);
+  EXPECT_EQ(plane.slack_row(0), 0);
 }
 
 TEST(FixtureLayout, TheCircumscribedPolytopeReproducesThePapersOvershoot) {

@@ -156,14 +156,15 @@ TEST(PrimitivesIntegration, SoftPointUsesSlackUpToItsBoundAndCostGrowsWithThePus
                   {"slack_weight", w_s}}}};
   };
   // The paper's soft fixture (w_s = 1e-3): the tip goes through the safety region to the
-  // forbidden boundary, and the slack reaches (never passes) its bound rl - rp.
+  // forbidden boundary, the inscribed 16-face polyhedron of rl (faces at rl / R, corners on the
+  // ball of radius rl), and the radial slack, the penetration past rp, reaches at least
+  // rl / R - rp and never passes rl - rp.
   const Trajectory soft = run(assembly_with(fixture(1e-3)), force({20, 0, 0}), 300);
   double max_slack = 0.0;
   for (const FixtureReport& rep : soft.reports) max_slack = std::max(max_slack, rep.slack);
-  // The inscribed 16-face polyhedron: faces at r / R, corners on the ball of radius r.
   const double face = 1.0 / circumradius(sphere_normals(16));
-  EXPECT_LE(max_slack, (rl - rp) * face + 1e-12);
-  EXPECT_GT(max_slack, 0.9 * (rl - rp) * face);
+  EXPECT_LE(max_slack, rl - rp + 1e-12);
+  EXPECT_GT(max_slack, 0.99 * (rl * face - rp));
   EXPECT_GT((tip_at(soft.q) - x0).norm(), 0.9 * rl * face);
   EXPECT_LE((tip_at(soft.q) - x0).norm(), rl + 1e-6);
   // A stiffer soft fixture (w_s = 1): the equilibrium lies inside the safety region and moves

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <string>
 
 #include <vfkit/controller.h>
@@ -185,24 +186,43 @@ TEST_P(SoftStiffness, ThePreferredRegionGivesNoResistance) {
 
 TEST_P(SoftStiffness, APortBandIsASpringOfTheDeclaredStiffness) {
   const Case& k = GetParam();
-  if (k.form == "linear") {
-    // Each of the linear form's N faces has its own slack (the paper's formulation), and a
-    // ball's error penetrates several at once: its band is stiffer than K (fixture-format.md).
-    GTEST_SKIP() << "a ball's band in the linear form: one slack per face, stiffer than K";
-  }
   const double stiffness = 1000.0;  // N/m: 1 mm past the preferred radius per newton
-  for (const double force : {0.4, 1.0}) {
-    SCOPED_TRACE(k.form + " at " + std::to_string(k.period) + " s, " + std::to_string(force) +
-                 " N");
-    Built built(port_assembly(k.form, k.period, stiffness));
-    const Settled s = settle(*built.controller, Vector3(force, 0.0, 0.0), 3.0);
-    EXPECT_EQ(s.failures, 0);
-    EXPECT_NEAR(s.true_error - kPortPreferred, force / stiffness, 0.05 * force / stiffness);
-    EXPECT_LE(s.worst_true_error, kPortLimit + 1e-6);
-    EXPECT_NEAR(s.last.feedback_wrench[0], -force, 0.05 * force);  // back at the user
-    EXPECT_NEAR(s.report.feedback_wrench[0], -force, 0.05 * force);
-    EXPECT_LT(s.report.feedback_wrench.segment<2>(1).norm(), 0.01 * force);
+  // Along x and two other directions, one of them half a face's angle (pi / 64 rad) off x: the
+  // band is one spring in every direction, whatever face of the linear form's 64-gon is nearest.
+  for (const double angle : {0.0, std::numbers::pi / 128.0, 1.0}) {
+    const Vector3 direction(std::cos(angle), std::sin(angle), 0.0);
+    for (const double force : {0.4, 1.0}) {
+      SCOPED_TRACE(k.form + " at " + std::to_string(k.period) + " s, " + std::to_string(force) +
+                   " N at " + std::to_string(angle) + " rad");
+      Built built(port_assembly(k.form, k.period, stiffness));
+      const Settled s = settle(*built.controller, force * direction, 3.0);
+      EXPECT_EQ(s.failures, 0);
+      EXPECT_NEAR(s.true_error - kPortPreferred, force / stiffness, 0.05 * force / stiffness);
+      EXPECT_LE(s.worst_true_error, kPortLimit + 1e-6);
+      // Back at the user, along the push (the shaft's normal to the port).
+      EXPECT_NEAR(s.last.feedback_wrench.head<3>().dot(direction), -force, 0.05 * force);
+      EXPECT_NEAR(s.report.feedback_wrench.head<3>().dot(direction), -force, 0.05 * force);
+      EXPECT_LT(s.report.feedback_wrench.head<3>().cross(direction).norm(), 0.01 * force);
+    }
   }
+}
+
+// The paper's formulation, kept as `band: per_face`: each of the N faces has its own slack, and
+// a ball's error crosses several faces at once, whose penalties add up: the same stiffness
+// lets the shaft less than half as far into the band (fixture-format.md).
+TEST(SoftStiffnessBand, ThePapersSlackPerFaceMakesABallsBandStifferThanDeclared) {
+  const double stiffness = 1000.0, force = 1.0;
+  Json radial = port_assembly("linear", 1e-3, stiffness);
+  Json per_face = radial;
+  per_face["fixtures"][0]["constraint"]["band"] = "per_face";
+  Built built_radial(radial), built_per_face(per_face);
+  const Settled r = settle(*built_radial.controller, Vector3(force, 0.0, 0.0), 3.0);
+  const Settled p = settle(*built_per_face.controller, Vector3(force, 0.0, 0.0), 3.0);
+  EXPECT_EQ(built_radial.controller->problem().shape.n_slack, 1);
+  EXPECT_EQ(built_per_face.controller->problem().shape.n_slack, 64);
+  EXPECT_NEAR(r.true_error - kPortPreferred, force / stiffness, 0.05 * force / stiffness);
+  EXPECT_LT(p.true_error - kPortPreferred, 0.5 * force / stiffness);
+  EXPECT_GT(p.true_error - kPortPreferred, 0.0);
 }
 
 INSTANTIATE_TEST_SUITE_P(FormsAndPeriods, SoftStiffness,

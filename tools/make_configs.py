@@ -37,12 +37,14 @@ def steady_hand_q0(p_tip):
     return [round(v, 12) for v in stage + [q4, q5, 0.0, 0.0]]
 
 
-def port_and_path(form, w_s, scenario, name, description):
+def port_and_path(form, w_s, scenario, name, description, band=None):
     constraint = {"form": form}
     if form == "linear":
         constraint["hyperplanes"] = HYPERPLANES
     path = dict(constraint, preferred=PATH_REGIONS[0], limit=PATH_REGIONS[1], slack_weight=w_s)
     port = dict(constraint, preferred=PORT_REGIONS[0], limit=PORT_REGIONS[1], slack_weight=w_s)
+    if band:
+        path["band"] = port["band"] = band
     return {
         "name": name,
         "description": description,
@@ -129,16 +131,21 @@ def main():
           port_and_path("linear", W_SOFT, TRAVERSE, "port and path (demo: soft, linear)",
                         "Section IV: tip on the sinusoid, shaft through the port, soft "
                         "(w_s = 1e-3), linear form (16 hyperplanes); " + TRAVERSE["description"]))
+    # The paper's experiments in its own formulation: in the linear form a slack per
+    # hyperplane (`band: per_face`; the demo above keeps the default radial band).
     for form in ("linear", "nonlinear"):
+        band = "per_face" if form == "linear" else None
+        how = f"{form} form" + (" with the paper's slack per hyperplane" if band else "")
         for kind, w_s in (("soft", W_SOFT), ("hard", W_HARD)):
             write(f"port_and_path_{kind}_{form}.json",
                   port_and_path(form, w_s, TRAVERSE, f"port and path, {kind}, {form}",
                                 f"Section IV: tip on the sinusoid, shaft through the port, "
-                                f"{kind} (w_s = {w_s:g}), {form} form; " + TRAVERSE["description"]))
+                                f"{kind} (w_s = {w_s:g}), {how}; " + TRAVERSE["description"],
+                                band))
             write(f"port_and_path_normal_force_{kind}_{form}.json",
                   port_and_path(form, w_s, RAMP, f"port and path, normal force, {kind}, {form}",
-                                f"Figures 6 and 7: {kind} (w_s = {w_s:g}), {form} form; " +
-                                RAMP["description"]))
+                                f"Figures 6 and 7: {kind} (w_s = {w_s:g}), {how}; " +
+                                RAMP["description"], band))
     # Figures 6 and 7 with a physical stiffness instead of the paper's raw slack weight: the
     # band resists in proportion to the penetration (docs/fixture-format.md, "Stiffness"); the
     # nonlinear form, whose ball bands follow the declared stiffness exactly.

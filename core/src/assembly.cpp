@@ -80,6 +80,10 @@ const char* to_string(PolytopeFit fit) noexcept {
   return fit == PolytopeFit::inscribed ? "inscribed" : "circumscribed";
 }
 
+const char* to_string(BandSlack band) noexcept {
+  return band == BandSlack::radial ? "radial" : "per_face";
+}
+
 void ConstraintSpec::describe(ParamSchema<ConstraintSpec>& s) {
   s.choice("form", &ConstraintSpec::form,
            {{"linear", ConstraintForm::linear}, {"nonlinear", ConstraintForm::nonlinear}},
@@ -117,6 +121,11 @@ void ConstraintSpec::describe(ParamSchema<ConstraintSpec>& s) {
            {.description = "linear form: inscribed, the N hyperplanes lie inside the region "
                            "(never past limit); circumscribed, they touch it from outside (the "
                            "paper's Figure 3: corners past limit by 1/cos(pi/N) for a polygon)"});
+  s.choice("band", &ConstraintSpec::band,
+           {{"radial", BandSlack::radial}, {"per_face", BandSlack::per_face}},
+           {.description = "linear form, a ball's band: radial, one slack on the face normal to "
+                           "the error (penetration = push / stiffness); per_face, the paper's "
+                           "slack per hyperplane (stiffer where several faces are crossed)"});
   s.add("tolerance", &ConstraintSpec::tolerance,
         {.unit = "m or rad",
          .description = "how far the true error at q + dq may pass limit before the controller "

@@ -69,6 +69,8 @@ struct Fixture {
   double shrink_solved = 0.0;
   // The error at dq = 0 this cycle (region units), written by assemble().
   Vector3 e0 = Vector3::Zero();
+  // A radial band's row normal u = e0 / ||e0|| (fixture_layout.h); kept while e0 = 0.
+  Vector3 band_normal = Vector3::UnitX();
   // Where the fixture's geometry is (fixture_pose.h), and, when it moved, its frame's state
   // and the user's command seen from it: what the primitive and every Jacobian product use.
   FixturePose pose;
@@ -76,15 +78,16 @@ struct Fixture {
   UserCommand seen_user;
 
   // The constraint's right-hand side this cycle (region units: a face offset for the linear
-  // form, a radius or a half-space level otherwise) and the bound of each slack. A shrink eats
-  // the band first, then the preferred level; a ball's level never goes below 0.
+  // form, a radius or a half-space level otherwise; a radial band's row: the preferred radius)
+  // and the bound of each slack. A shrink eats the band first, then the preferred level; a
+  // ball's level never goes below 0.
   void levels(double& level, double& slack_bound) const noexcept {
     const bool ball = layout.shape != ErrorShape::halfspace;
     if (!layout.soft) {
       level = layout.level(layout.limit) - shrink;
       slack_bound = 0.0;
     } else {
-      level = layout.level(layout.preferred);
+      level = layout.preferred_level();
       slack_bound = layout.slack_bound() - shrink;
       if (slack_bound < 0.0) {
         level += slack_bound;
@@ -93,6 +96,9 @@ struct Fixture {
     }
     if (ball && level < 0.0) level = 0.0;
   }
+
+  // The level of a radial band's faces this cycle: the limit's, pulled in by the shrink.
+  double face_level() const noexcept { return std::max(layout.level(layout.limit) - shrink, 0.0); }
 
   // The nonlinear form's band on a ball, ||e|| <= level + s, is posed as m(||e||) <= level + s
   // with m(r) = (r^2 + r0^2) / (2 r0), the parabola tangent to r at r0 = this cycle's ||e(0)||
@@ -437,8 +443,9 @@ void Controller::Impl::size_problem() {
   problem.nonlinear = shape.m_nonlinear > 0 ? this : nullptr;
   for (const Fixture& f : fixtures) {
     for (int k = 0; k < f.layout.slacks; ++k) {
+      const int row = f.layout.linear() ? f.first_row + f.layout.slack_row(k) : f.first_row;
       problem.slacks[static_cast<std::size_t>(f.first_slack + k)] =
-          SlackLink{f.first_row + k, !f.layout.linear()};
+          SlackLink{row, !f.layout.linear()};
     }
   }
   // The structure that does not depend on q: slack columns and costs, the open lower side of
@@ -453,7 +460,7 @@ void Controller::Impl::size_problem() {
       const int v = dof + f.first_slack + k;
       problem.H(v, v) = h;
       problem.lb[v] = 0.0;
-      if (f.layout.linear()) problem.A(f.first_row + k, v) = -1.0;
+      if (f.layout.linear()) problem.A(f.first_row + f.layout.slack_row(k), v) = -1.0;
     }
   }
   x = VectorX::Zero(shape.n());
@@ -518,8 +525,14 @@ void Controller::Impl::assemble(const Eigen::Ref<const VectorX>& q) noexcept {
         auto error_rows = error_joint.topRows(dim);
         error_rows.noalias() = value.de_ddx.topRows(dim).lazyProduct(J);
         const auto normals = f.layout.normals.leftCols(dim);
-        problem.A.block(f.first_row, 0, f.layout.rows, n).noalias() =
+        problem.A.block(f.first_row, 0, f.layout.faces, n).noalias() =
             normals.lazyProduct(error_rows);
+        if (f.layout.radial_band) {
+          const double norm = f.e0.head(dim).norm();
+          if (norm > 0.0) f.band_normal.head(dim) = f.e0.head(dim) / norm;
+          problem.A.row(f.first_row + f.layout.faces).head(n).noalias() =
+              f.band_normal.head(dim).transpose().lazyProduct(error_rows);
+        }
       }
     }
     write_levels(f);
@@ -557,8 +570,12 @@ void Controller::Impl::write_levels(const Fixture& f) noexcept {
   if (!f.layout.linear()) return;
   const int dim = f.layout.dim;
   const auto normals = f.layout.normals.leftCols(dim);
-  problem.ubA.segment(f.first_row, f.layout.rows).noalias() = -normals.lazyProduct(f.e0.head(dim));
-  problem.ubA.segment(f.first_row, f.layout.rows).array() += level;
+  auto faces = problem.ubA.segment(f.first_row, f.layout.faces);
+  faces.noalias() = -normals.lazyProduct(f.e0.head(dim));
+  faces.array() += f.layout.radial_band ? f.face_level() : level;
+  if (f.layout.radial_band) {
+    problem.ubA[f.first_row + f.layout.faces] = level - f.band_normal.head(dim).dot(f.e0.head(dim));
+  }
 }
 
 // The nonlinear form: a half-space e(dx) <= level + s; a hard region 0.5 ||e(dx)||^2 <= 0.5
@@ -637,7 +654,11 @@ bool Controller::Impl::starts_beyond_its_boundary(const Fixture& f) const noexce
   // Row k at dq = 0: n_k . e <= level + s_k (soft, s_k <= the band) or level.
   double level = 0.0, slack_bound = 0.0;
   f.levels(level, slack_bound);
-  return -problem.ubA.segment(f.first_row, f.layout.rows).minCoeff() > slack_bound;
+  for (int k = 0; k < f.layout.rows; ++k) {
+    const double allowed = f.layout.row_slack(k) >= 0 ? slack_bound : 0.0;
+    if (-problem.ubA[f.first_row + k] > allowed) return true;
+  }
+  return false;
 }
 
 // Worst violation of a hard requirement by x, in m or rad: bounds on dq, the forbidden
@@ -663,8 +684,8 @@ double Controller::Impl::check_solution(int& culprit) const noexcept {
       for (int k = 0; k < f.layout.rows; ++k) {
         const int r = f.first_row + k;
         double beyond_bound = 0.0;
-        if (k < f.layout.slacks) {
-          const int js = n + f.first_slack + k;
+        if (const int slack = f.layout.row_slack(k); slack >= 0) {
+          const int js = n + f.first_slack + slack;
           beyond_bound = std::max(0.0, x[js] - problem.ub[js]);
         }
         excess = std::max(excess, problem.A.row(r).dot(x) - problem.ubA[r] + beyond_bound);
@@ -838,24 +859,19 @@ void Controller::Impl::report() noexcept {
         r.slack = std::max(r.slack, s);
         r.slack_cost += f.slack_weight * f.slack_weight * s * s;
       }
-      // The penetrated face: the row the error presses hardest against (linear form).
+      // The penetrated row (linear form): the one of the deepest slack.
       int deepest = 0;
-      double deepest_value = -kInfinity;
-      for (int k = 0; f.layout.linear() && k < f.layout.rows; ++k) {
-        const int row = f.first_row + k;
-        const double value = problem.A.row(row).head(n).dot(x.head(n)) - problem.ubA[row];
-        if (value > deepest_value) {
-          deepest_value = value;
-          deepest = k;
-        }
+      for (int k = 1; k < f.layout.slacks; ++k) {
+        if (x[n + f.first_slack + k] > x[n + f.first_slack + deepest]) deepest = k;
       }
       r.stiffness = f.stiffness;
       if (f.layout.soft && f.stiffness > 0.0 && r.slack > 0.0 && driven_frame >= 0) {
-        // The spring pushes back along the outward gradient of the penetrated row (the face
+        // The spring pushes back along the outward gradient of the penetrated row (the row
         // with the deepest slack, or the exact region's normal), as joint torques.
         r.spring_force = f.stiffness * r.slack;
         if (f.layout.linear()) {
-          joint_torque = problem.A.row(f.first_row + deepest).head(n).transpose();
+          joint_torque =
+              problem.A.row(f.first_row + f.layout.slack_row(deepest)).head(n).transpose();
         } else {
           const int dim = f.layout.dim;
           const bool halfspace = f.layout.shape == ErrorShape::halfspace;

@@ -28,6 +28,7 @@ FixtureLayout make_fixture_layout(const std::optional<ConstraintSpec>& constrain
   if (spec.tolerance > 0.0) f.tolerance = spec.tolerance;
   f.soft = spec.soft();
   f.fit = spec.polytope;
+  f.band = spec.band;
   if (f.linear() && shape != ErrorShape::halfspace) {
     const int n = spec.hyperplanes;
     try {
@@ -46,22 +47,27 @@ FixtureLayout make_fixture_layout(const std::optional<ConstraintSpec>& constrain
     } catch (const InputError& e) {
       throw InputError("hyperplanes", e.message());
     }
-    f.rows = n;
+    f.faces = n;
     f.face_scale = f.fit == PolytopeFit::inscribed ? 1.0 / f.circumradius : 1.0;
+    f.radial_band = f.soft && f.band == BandSlack::radial;
+    f.rows = f.radial_band ? n + 1 : n;
   } else {
     // A half-space (either form) and the nonlinear form's ball are exact.
     f.rows = 1;
     if (f.linear()) {
+      f.faces = 1;
       f.normals.setZero(1, 3);
       f.normals(0, 0) = 1.0;
     }
   }
-  f.slacks = f.soft ? f.rows : 0;
+  f.slacks = !f.soft ? 0 : f.radial_band ? 1 : f.rows;
   auto enforced = [&](double r) {
     const double h = f.level(r);
     return EnforcedRegion{h, h * f.circumradius};
   };
-  f.enforced_preferred = enforced(f.preferred);
+  // The radial row's slack is zero exactly inside the preferred ball (u' e <= ||e||).
+  f.enforced_preferred =
+      f.radial_band ? EnforcedRegion{f.preferred, f.preferred} : enforced(f.preferred);
   f.enforced_limit = enforced(f.limit);
   return f;
 }

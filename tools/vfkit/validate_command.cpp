@@ -47,7 +47,8 @@ int run(const Args& args) {
         if (!f.constrained()) continue;
         std::cout << "  " << controller.assembly().fixtures[i].name << ": " << to_string(f.form);
         if (f.linear() && f.shape != ErrorShape::halfspace) {
-          std::cout << ", " << f.rows << " hyperplanes " << to_string(f.fit);
+          std::cout << ", " << f.faces << " hyperplanes " << to_string(f.fit);
+          if (f.soft) std::cout << ", band slack " << to_string(f.band);
         }
         std::cout << ", limit " << f.limit << " " << to_string(f.unit) << " enforced as ["
                   << f.enforced_limit.inner << ", " << f.enforced_limit.outer << "]";

@@ -92,8 +92,9 @@ Json fixture_description(const FixtureSpec& spec, const FixtureLayout& layout, i
   f["unit"] = to_string(layout.unit);
   f["shape"] = to_string(layout.shape);
   f["dim"] = layout.dim;
-  f["hyperplanes"] = layout.linear() ? layout.rows : 0;
+  f["hyperplanes"] = layout.linear() ? layout.faces : 0;
   f["fit"] = to_string(layout.fit);
+  if (layout.soft && layout.linear()) f["band"] = to_string(layout.band);
   f["exact"] = exact;
   f["preferred"] = number(layout.preferred);
   f["limit"] = number(layout.limit);
@@ -101,11 +102,13 @@ Json fixture_description(const FixtureSpec& spec, const FixtureLayout& layout, i
                    {"outer", number(layout.enforced_limit.outer)}};
   f["tolerance"] = number(layout.tolerance);
   const int dim = layout.dim;
-  f["regions"] = {
-      {"preferred", vertices(exact_region(dim, layout.preferred, points), dim)},
-      {"limit", vertices(exact_region(dim, layout.limit, points), dim)},
-      {"enforced_preferred", vertices(enforced_region(layout, layout.preferred, points), dim)},
-      {"enforced_limit", vertices(enforced_region(layout, layout.limit, points), dim)}};
+  f["regions"] = {{"preferred", vertices(exact_region(dim, layout.preferred, points), dim)},
+                  {"limit", vertices(exact_region(dim, layout.limit, points), dim)},
+                  {"enforced_preferred",
+                   vertices(layout.radial_band ? exact_region(dim, layout.preferred, points)
+                                               : enforced_region(layout, layout.preferred, points),
+                            dim)},
+                  {"enforced_limit", vertices(enforced_region(layout, layout.limit, points), dim)}};
   return f;
 }
 

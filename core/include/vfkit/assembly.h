@@ -70,6 +70,14 @@ enum class PolytopeFit { inscribed, circumscribed };
 /// "inscribed" or "circumscribed".
 const char* to_string(PolytopeFit fit) noexcept;
 
+/// How the linear form pays for a ball's safety band (fixture_layout.h).
+enum class BandSlack {
+  radial,    ///< one slack on the face normal to this cycle's error: a spring of stiffness K
+  per_face,  ///< the paper's: a slack per hyperplane (stiffer where the error crosses several)
+};
+/// "radial" or "per_face".
+const char* to_string(BandSlack band) noexcept;
+
 /// How a fixture's constraint is enforced.
 struct ConstraintSpec {
   ConstraintForm form = ConstraintForm::linear;
@@ -87,6 +95,9 @@ struct ConstraintSpec {
   /// Linear form: the polytope inside the region or around it (the paper's Figure 3).
   /// fixture_layout.h says what each enforces.
   PolytopeFit polytope = PolytopeFit::inscribed;
+  /// Linear form, a ball's band: one radial slack (the stiffness law) or the paper's slack per
+  /// face.
+  BandSlack band = BandSlack::radial;
   /// How far the true error at q + dq may pass the limit (region units); 0: the default of the
   /// primitive's unit (1e-6 m, 1e-4 rad).
   double tolerance = 0.0;

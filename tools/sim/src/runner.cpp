@@ -516,7 +516,7 @@ Runner::Runner(const Assembly& assembly, const PluginRegistry& registry, double 
     summary.enforced_inner = layout.enforced_limit.inner;
     summary.tolerance = std::max(s.scenario.tolerance, layout.tolerance);
     if (layout.linear()) {
-      summary.hyperplanes = layout.rows;
+      summary.hyperplanes = layout.faces;
       if (layout.shape != ErrorShape::halfspace) summary.polytope = to_string(layout.fit);
     }
     s.fixtures.push_back(summary);
