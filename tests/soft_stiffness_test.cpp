@@ -207,6 +207,26 @@ TEST_P(SoftStiffness, APortBandIsASpringOfTheDeclaredStiffness) {
   }
 }
 
+// docs/fixture-format.md's worked example: a port band from 0.5 mm to 2 mm of 1000 N/m. At
+// 0.5 N the surgeon feels 0.5 N, 0.5 mm into the band; at 2 N the shaft stops at the outer edge
+// (the linear form's inscribed 64-gon: between its inner radius and the limit) and the whole
+// 2 N is felt.
+TEST_P(SoftStiffness, TheWorkedExampleOfTheDocsFeelsWhatItSays) {
+  const Case& k = GetParam();
+  Built soft(port_assembly(k.form, k.period, 1000.0));
+  const Settled s = settle(*soft.controller, Vector3(0.5, 0.0, 0.0), 3.0);
+  EXPECT_EQ(s.failures, 0);
+  EXPECT_NEAR(s.true_error - kPortPreferred, 0.0005, 0.05 * 0.0005);
+  EXPECT_NEAR(s.last.feedback_wrench[0], -0.5, 0.05 * 0.5);
+
+  Built wall(port_assembly(k.form, k.period, 1000.0));
+  const Settled w = settle(*wall.controller, Vector3(2.0, 0.0, 0.0), 3.0);
+  EXPECT_EQ(w.failures, 0);
+  EXPECT_GE(w.true_error, wall.controller->fixture_layout(0).enforced_limit.inner - 1e-6);
+  EXPECT_LE(w.worst_true_error, kPortLimit + 1e-6);
+  EXPECT_NEAR(w.last.feedback_wrench[0], -2.0, 0.01 * 2.0);
+}
+
 // The paper's formulation, kept as `band: per_face`: each of the N faces has its own slack, and
 // a ball's error crosses several faces at once, whose penalties add up: the same stiffness
 // lets the shaft less than half as far into the band (fixture-format.md).
