@@ -3,8 +3,10 @@
 // every other cycle commands dq = 0 and says why.
 //
 // Random closed loops on the shipped URDF robots (Panda, iiwa14, UR5e, UR5, dVRK PSM, a planar
-// 2-link arm), every constrained primitive kind with a closed-form error (point, plane, line,
-// direction, port, rotation about a line), hard and soft, linear (qp) and nonlinear (sqp) form,
+// 2-link arm), every constrained primitive (point, plane, line, direction, port, rotation about
+// a line, in closed form; curve, the distance to a sinusoid extended past its ends along the end
+// tangents, as plugins/follow_curve/README.md defines its error, by dense sampling and
+// golden-section refinement), hard and soft, linear (qp) and nonlinear (sqp) form,
 // user pushes up to 100 N and 10 N m, starts drawn at random and near singularities, no joint-step
 // bound in the file. After each ok cycle q += dq and the error is measured on orocos KDL's forward
 // kinematics of the URDF (tests/support/kdl_chain.h), with the error's closed form written
@@ -17,7 +19,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <map>
+#include <numbers>
 #include <random>
 #include <string>
 
@@ -48,7 +52,7 @@ const RobotCase kRobots[] = {
     {"planar_2link.urdf", "base", "tip"},
 };
 
-enum class Kind { point, plane, line, direction, port, rotation };
+enum class Kind { point, plane, line, direction, port, rotation, curve };
 const char* name_of(Kind k) {
   switch (k) {
     case Kind::point:
@@ -63,9 +67,61 @@ const char* name_of(Kind k) {
       return "port";
     case Kind::rotation:
       return "rotate_around_line";
+    case Kind::curve:
+      return "follow_curve";
   }
   return "";
 }
+
+// The sinusoid c(s) = origin + s a + A sin(2 pi s / lambda) b, s in [start, end].
+struct Sinusoid {
+  Vector3 origin = Vector3::Zero(), a = Vector3::UnitX(), b = Vector3::UnitY();
+  double amplitude = 0.0, wavelength = 1.0, start = 0.0, end = 1.0;
+
+  Vector3 at(double s) const {
+    return origin + s * a + amplitude * std::sin(2.0 * std::numbers::pi * s / wavelength) * b;
+  }
+  Vector3 tangent(double s) const {
+    const double k = 2.0 * std::numbers::pi / wavelength;
+    return (a + amplitude * k * std::cos(k * s) * b).normalized();
+  }
+  // Distance from p to the curve, extended past each end by the ray along its end tangent:
+  // every local minimum of |c(s) - p| over 4000 samples refined by golden section between its
+  // neighbours, and the two rays.
+  double distance(const Vector3& p) const {
+    constexpr int kSamples = 4000;
+    const double h = (end - start) / kSamples;
+    auto d2 = [&](double s) { return (at(s) - p).squaredNorm(); };
+    double best = std::numeric_limits<double>::infinity();
+    double previous = d2(start), current = d2(start + h);
+    best = std::min(best, previous);
+    for (int i = 1; i <= kSamples; ++i) {
+      const double next = i < kSamples ? d2(start + (i + 1) * h) : kInfinity;
+      if (current <= previous && current <= next) {
+        double lo = start + (i - 1) * h, hi = std::min(start + (i + 1) * h, end);
+        const double ratio = 0.5 * (std::sqrt(5.0) - 1.0);
+        for (int k = 0; k < 80; ++k) {
+          const double m1 = hi - ratio * (hi - lo), m2 = lo + ratio * (hi - lo);
+          if (d2(m1) < d2(m2)) {
+            hi = m2;
+          } else {
+            lo = m1;
+          }
+        }
+        best = std::min({best, current, d2(0.5 * (lo + hi))});
+      }
+      previous = current;
+      current = next;
+    }
+    best = std::min(best, d2(end));
+    for (const auto& [s, outward] : {std::pair{end, 1.0}, std::pair{start, -1.0}}) {
+      const Vector3 l = outward * tangent(s), r = p - at(s);
+      const double t = l.dot(r);
+      if (t > 0.0) best = std::min(best, (r - t * l).squaredNorm());
+    }
+    return std::sqrt(best);
+  }
+};
 
 // The fixture's geometry as the test knows it, and its error in closed form at a tip pose.
 struct Geometry {
@@ -74,9 +130,12 @@ struct Geometry {
   Vector3 direction = Vector3::UnitZ();  // plane normal, line direction, reference direction
   double limit = 0.0;
   double tolerance = 0.0;
+  Sinusoid curve;
 
   double error(const Vector3& p, const Vector3& z) const {
     switch (kind) {
+      case Kind::curve:
+        return curve.distance(p);
       case Kind::point:
         return (p - point).norm();
       case Kind::plane:
@@ -111,6 +170,9 @@ struct Stats {
   std::map<std::string, long> held;  // status: reason -> cycles
   double worst_excess = -1.0;        // true error minus (limit + tolerance), over ok cycles
   std::string worst_case;
+  // Per primitive: ok cycles, and the largest true error as a fraction of the limit (the pushes
+  // do reach the boundaries; the plane's limit is a margin, left out).
+  std::map<std::string, std::pair<long, double>> reach;
 };
 
 class Episode {
@@ -190,6 +252,34 @@ class Episode {
         params = {{"direction", {g_.direction.x(), g_.direction.y(), g_.direction.z()}}};
         break;
       }
+      case Kind::curve: {
+        // A sinusoid through (near) the tip, its radius of curvature >= 5 mm (>= 2.5 limits):
+        // the closest point is unique near the curve, as the primitive's local search assumes.
+        g_.limit = 0.0005 + 0.0015 * u(rng);
+        Sinusoid& c = g_.curve;
+        c.a = random_unit(rng, planar);
+        c.b = (planar ? Vector3::UnitZ() : random_unit(rng, false)).cross(c.a).normalized();
+        c.wavelength = 0.04 + 0.06 * u(rng);
+        const double k = 2.0 * std::numbers::pi / c.wavelength;
+        c.amplitude = u(rng) / (k * k * 0.005);
+        const double here = 0.0;  // the tip's curve parameter
+        c.start = here - (0.2 + 0.8 * u(rng)) * c.wavelength;
+        c.end = here + (0.2 + 0.8 * u(rng)) * c.wavelength;
+        const Vector3 normal = (c.b - c.b.dot(c.tangent(here)) * c.tangent(here)).normalized();
+        const Vector3 binormal = c.tangent(here).cross(normal);
+        const double angle = planar ? 0.0 : 2.0 * std::numbers::pi * u(rng);
+        const Vector3 offset = std::cos(angle) * normal + std::sin(angle) * binormal;
+        c.origin = p - 0.9 * g_.limit * u(rng) * offset;  // c(0) = origin
+        params = {{"sinusoid",
+                   {{"origin", {c.origin.x(), c.origin.y(), c.origin.z()}},
+                    {"axis", {c.a.x(), c.a.y(), c.a.z()}},
+                    {"amplitude_axis", {c.b.x(), c.b.y(), c.b.z()}},
+                    {"amplitude", c.amplitude},
+                    {"wavelength", c.wavelength},
+                    {"start", c.start},
+                    {"end", c.end}}}};
+        break;
+      }
       case Kind::port: {
         Vector3 lateral = random_unit(rng, false).cross(z);
         g_.point = p + (0.2 * u(rng) - 0.1) * z + 0.9 * g_.limit * u(rng) * lateral.normalized();
@@ -256,11 +346,14 @@ class Episode {
         continue;
       }
       ++stats.ok;
+      auto& [ok_cycles, reached] = stats.reach[name_of(g_.kind)];
+      ++ok_cycles;
       if (r.corrections > 0) ++stats.corrected;
       if (r.step_scale < 1.0) ++stats.shortened;
       q_ += dq;
       pose(q_, p, z);
       const double error = g_.error(p, z);
+      if (g_.limit > 0.0) reached = std::max(reached, error / g_.limit);
       const double edge = g_.limit + g_.tolerance;
       // A start past the boundary may not go further out; otherwise it must stay inside.
       const double excess = before > edge ? error - before : error - edge;
@@ -322,8 +415,8 @@ TEST(TrueKinematics, NoForbiddenBoundaryIsCrossedOnTheRobotBeyondItsTolerance) {
   std::mt19937 rng(20261217);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   Stats stats;
-  const Kind kinds[] = {Kind::point,     Kind::plane, Kind::line,
-                        Kind::direction, Kind::port,  Kind::rotation};
+  const Kind kinds[] = {Kind::point, Kind::plane,    Kind::line, Kind::direction,
+                        Kind::port,  Kind::rotation, Kind::curve};
   constexpr long kKinds = std::size(kinds);
   for (long e = 0; stats.cycles < total; ++e) {
     constexpr long kRobotCount = std::size(kRobots);
@@ -342,6 +435,13 @@ TEST(TrueKinematics, NoForbiddenBoundaryIsCrossedOnTheRobotBeyondItsTolerance) {
       stats.cycles, stats.ok, stats.corrected, stats.shortened, stats.worst_excess,
       stats.worst_case.c_str());
   for (const auto& [why, n] : stats.held) std::printf("  held %ld: %s\n", n, why.c_str());
+  for (const auto& [name, r] : stats.reach) {
+    std::printf("  %-20s %6ld ok cycles, largest true error %.4f of the limit\n", name.c_str(),
+                r.first, r.second);
+    if (name != "stay_above_plane") {
+      EXPECT_GT(r.second, 0.99) << name << ": the pushes never reached the boundary";
+    }
+  }
   EXPECT_GT(stats.ok, stats.cycles / 2) << "the controller holds more than it moves";
   EXPECT_GT(stats.corrections_counted, 0) << "the correction path was not exercised";
   EXPECT_EQ(stats.allocations, 0u) << "qp cycles allocated, corrections included";
