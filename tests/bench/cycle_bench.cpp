@@ -151,6 +151,9 @@ void register_all() {
     int hyperplanes;
   };
   const Case cases[] = {
+      // The demo's config (tools/demo.sh): soft, linear, the default radial band slack.
+      {"Cycle/port_and_path/qp/N16", "port_and_path.json", "qp", 16},
+      // The paper's formulation of the same fixtures: a slack per hyperplane.
       {"Cycle/port_and_path_soft_linear/qp/N16", "port_and_path_soft_linear.json", "qp", 16},
       {"Cycle/port_and_path_hard_linear/qp/N16", "port_and_path_hard_linear.json", "qp", 16},
       {"Cycle/port_and_path_soft_nonlinear/sqp", "port_and_path_soft_nonlinear.json", "sqp", 0},
