@@ -342,6 +342,31 @@ TEST(NormalForce, NonlinearFormsReproduceFiguresSixAndSeven) {
   EXPECT_LT(hard_path.max_error, 1.02 * hard_path.preferred) << "held at the preferred radius";
 }
 
+// Figures 6 and 7 with bands of 5000 N/m: one stiffness means one resistance in both forms (the
+// linear form's radial band slack, the nonlinear form's tangent parabola). Along the whole ramp
+// the path and port errors of the two forms agree to 2 % of the band (measured: 1.6 % as the port
+// error leaves its preferred radius, 0.7 % in the second half of the ramp), and past the
+// preferred radius they grow with the push, inside the limits.
+TEST(NormalForce, AStiffnessIsTheSameSpringInBothForms) {
+  SKIP_WITHOUT_SQP();
+  const RunRecord linear = run("port_and_path_normal_force_stiffness_linear.json");
+  const RunRecord nonlinear = run("port_and_path_normal_force_stiffness_nonlinear.json");
+  EXPECT_EQ(linear.summary.failures, 0);
+  EXPECT_EQ(nonlinear.summary.failures, 0);
+  for (const char* name : {"path", "port"}) {
+    SCOPED_TRACE(name);
+    const FixtureSummary& f = fixture(linear.summary, name);
+    const auto a = linear.col(std::string(name) + "_error");
+    const auto b = nonlinear.col(std::string(name) + "_error");
+    ASSERT_EQ(a.size(), b.size());
+    double worst = 0.0;
+    for (std::size_t k = 0; k < a.size(); ++k) worst = std::max(worst, std::abs(a[k] - b[k]));
+    EXPECT_LT(worst, 0.02 * (f.limit - f.preferred));
+    EXPECT_GT(f.max_error, f.preferred + 0.5 * (f.limit - f.preferred)) << "the band is used";
+    EXPECT_LE(f.max_error, f.limit + 1e-6);
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Figure 5: linear approximation against the nonlinear constraint
 

@@ -147,18 +147,19 @@ def main():
                                 f"Figures 6 and 7: {kind} (w_s = {w_s:g}), {how}; " +
                                 RAMP["description"], band))
     # Figures 6 and 7 with a physical stiffness instead of the paper's raw slack weight: the
-    # band resists in proportion to the penetration (docs/fixture-format.md, "Stiffness"); the
-    # nonlinear form, whose ball bands follow the declared stiffness exactly.
-    doc = port_and_path("nonlinear", W_SOFT, RAMP,
-                        "port and path, normal force, stiffness 5000 N/m, nonlinear",
-                        "Figures 6 and 7 with constraint.stiffness 5000 N/m on the path and the "
-                        "port, nonlinear form; " + RAMP["description"])
-    for fixture in doc["fixtures"]:
-        constraint = fixture.get("constraint")
-        if constraint and "slack_weight" in constraint:
-            del constraint["slack_weight"]
-            constraint["stiffness"] = STIFFNESS
-    write("port_and_path_normal_force_stiffness_nonlinear.json", doc)
+    # band resists in proportion to the penetration (docs/fixture-format.md, "Stiffness"), in
+    # the nonlinear form and in the linear form with its default radial band slack.
+    for form in ("linear", "nonlinear"):
+        doc = port_and_path(form, W_SOFT, RAMP,
+                            f"port and path, normal force, stiffness 5000 N/m, {form}",
+                            "Figures 6 and 7 with constraint.stiffness 5000 N/m on the path and "
+                            f"the port, {form} form; " + RAMP["description"])
+        for fixture in doc["fixtures"]:
+            constraint = fixture.get("constraint")
+            if constraint and "slack_weight" in constraint:
+                del constraint["slack_weight"]
+                constraint["stiffness"] = STIFFNESS
+        write(f"port_and_path_normal_force_stiffness_{form}.json", doc)
 
 
 # Figure 5: a planar 6-link arm whose joint 3 is held within 5 mm of where it starts while a
