@@ -120,6 +120,7 @@ void DualActiveSet::configure(int n, int m) {
   Ad_.setZero(m, n);
   ak_ = VectorX::Zero(n);
   row_scale_ = VectorX::Zero(m);
+  row_empty_.assign(static_cast<std::size_t>(m), 0);
   lbn_ = VectorX::Zero(m);
   ubn_ = VectorX::Zero(m);
   row_kind_.assign(m, 0);
@@ -222,6 +223,7 @@ bool DualActiveSet::analyse(const Problem& p) noexcept {
     }
   }
   dense_prefix_ = nd_ == 0 || dense_idx_[nd_ - 1] == nd_ - 1;
+  separable_suffix_ = dense_prefix_ && nd_ + n_sep_ == n_;
 
   // Row norms over all columns, then the normalised dense block.
   auto scale = row_scale_.head(m_);
@@ -231,8 +233,12 @@ bool DualActiveSet::analyse(const Problem& p) noexcept {
     const int j = sep_list_[s];
     if (sep_row_[j] >= 0) scale[sep_row_[j]] += A(sep_row_[j], j) * A(sep_row_[j], j);
   }
-  // 1/sqrt over the whole vector (vectorised), then empty rows back to 0.
-  scale = (scale.array() > 0.0).select(scale.array().sqrt().inverse(), 0.0);
+  // 1/sqrt over the whole vector with packed square roots and divisions (a select would
+  // compile to one scalar sqrt and division per row), then empty rows back to 0.
+  for (int k = 0; k < m_; ++k) row_empty_[static_cast<std::size_t>(k)] = scale[k] == 0.0;
+  scale = scale.array().max(std::numeric_limits<double>::min()).sqrt().inverse();
+  for (int k = 0; k < m_; ++k)
+    if (row_empty_[static_cast<std::size_t>(k)]) scale[k] = 0.0;
   for (int i = 0; i < nd_; ++i) Ad_.col(i).head(m_) = A.col(dense_idx_[i]).cwiseProduct(scale);
   for (int s = 0; s < n_sep_; ++s) {
     const int j = sep_list_[s];
@@ -589,8 +595,20 @@ void DualActiveSet::drop_active(int position) noexcept {
 
 double DualActiveSet::x_norm() const noexcept {
   double s = nd_ > 0 ? xd_.head(nd_).squaredNorm() : 0.0;
-  for (int i = 0; i < n_sep_; ++i) s += x_[sep_list_[i]] * x_[sep_list_[i]];
-  return std::sqrt(s);
+  if (separable_suffix_) {
+    if (n_sep_ > 0) s += x_.segment(nd_, n_sep_).squaredNorm();  // contiguous: vectorised
+  } else {
+    for (int i = 0; i < n_sep_; ++i) s += x_[sep_list_[i]] * x_[sep_list_[i]];
+  }
+  if (s <= std::numeric_limits<double>::max()) return std::sqrt(s);
+  // Entries past 1e154 overflow their squares: an infinite |x| would make every violation
+  // look like rounding (most_violated() scales its tolerance by it). Scale by the largest.
+  double peak = nd_ > 0 ? xd_.head(nd_).lpNorm<Eigen::Infinity>() : 0.0;
+  for (int i = 0; i < n_sep_; ++i) peak = std::max(peak, std::abs(x_[sep_list_[i]]));
+  if (!(peak > 0.0) || !std::isfinite(peak)) return peak;
+  double t = nd_ > 0 ? (xd_.head(nd_) / peak).squaredNorm() : 0.0;
+  for (int i = 0; i < n_sep_; ++i) t += (x_[sep_list_[i]] / peak) * (x_[sep_list_[i]] / peak);
+  return peak * std::sqrt(t);
 }
 
 // Adds `id` as an equality of the current working set whatever the sign of its multiplier:
@@ -625,9 +643,32 @@ int DualActiveSet::most_violated(bool first_pass) noexcept {
   const Problem& p = *problem_;
   // Most violated constraint, in normalised units.
   if (nd_ > 0) {
-    auto rv = row_value_.head(m_);
-    rv = Ad_.col(0).head(m_) * xd_[0];
-    for (int i = 1; i < nd_; ++i) rv += Ad_.col(i).head(m_) * xd_[i];
+    // Four rows at a time, their sums kept in registers across the columns: one store per
+    // row instead of one per row and column.
+    const double* ad = Ad_.data();
+    const Eigen::Index stride = Ad_.outerStride();
+    double* rv = row_value_.data();
+    int k = 0;
+    for (; k + 4 <= m_; k += 4) {
+      double r0 = 0.0, r1 = 0.0, r2 = 0.0, r3 = 0.0;
+      for (int i = 0; i < nd_; ++i) {
+        const double* c = ad + i * stride + k;
+        const double xi = xd_[i];
+        r0 += c[0] * xi;
+        r1 += c[1] * xi;
+        r2 += c[2] * xi;
+        r3 += c[3] * xi;
+      }
+      rv[k] = r0;
+      rv[k + 1] = r1;
+      rv[k + 2] = r2;
+      rv[k + 3] = r3;
+    }
+    for (; k < m_; ++k) {
+      double r = 0.0;
+      for (int i = 0; i < nd_; ++i) r += ad[i * stride + k] * xd_[i];
+      rv[k] = r;
+    }
   } else {
     row_value_.head(m_).setZero();
   }

@@ -200,12 +200,14 @@ class DualActiveSet {
   int n_sep_ = 0;
   std::vector<int> pending_;  // separable variables outside their bounds at the start
   int n_pending_ = 0;
-  bool dense_prefix_ = true;  // dense variables are exactly 0..nd_-1
+  bool dense_prefix_ = true;       // dense variables are exactly 0..nd_-1
+  bool separable_suffix_ = false;  // ... and the separable ones exactly nd_..n_-1
 
   // Normalised rows.
   MatrixX Ad_;                    // m x nd: normalised dense block of A
   VectorX ak_;                    // nd: one row of Ad_
   VectorX row_scale_;             // m: 1/||row|| (0 for an empty row)
+  std::vector<char> row_empty_;   // m: the row has no non-zero entry (analyse())
   VectorX lbn_, ubn_;             // m: normalised bounds (+-inf kept as +-inf)
   std::vector<char> row_kind_;    // m: Kind of each row
   std::vector<char> bound_kind_;  // n: Kind of each variable's bounds

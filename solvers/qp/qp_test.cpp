@@ -143,6 +143,32 @@ TEST(Qp, NonConvexHessianIsANumericalErrorThatSaysSo) {
   EXPECT_EQ(s.last_failed_pivot(), 1);
 }
 
+// g = (-2, -5.1e301): the unconstrained minimiser has an entry of 2.55e301, whose square
+// overflows. The violation tolerance scales with |x|, which must stay finite: the row
+// x0 + 2 x1 <= 1 is violated by 5.1e301 there and has to enter (the fuzz_qp_dump regression
+// optimal_but_infeasible_minimiser_past_1e154).
+TEST(Qp, AMinimiserWhoseSquareOverflowsIsStillHeldToTheRows) {
+  PluginRegistry registry;
+  auto solver = make_qp(registry);
+  Problem p;
+  p.resize(ProblemShape{.n_dq = 2, .n_slack = 0, .m_linear = 1, .m_nonlinear = 0});
+  p.H << 2.0, 0.0, 0.0, 2.0;
+  p.g << -2.0, -5.1e301;
+  p.A << 1.0, 2.0;
+  p.lbA << -kInfinity;
+  p.ubA << 1.0;
+  p.lb << 0.0, -kInfinity;
+  p.ub << 0.0, 3.0;
+  solver->configure(p.shape);
+  VectorX x = VectorX::Zero(2);
+  const SolveInfo info = solver->solve(p, x);
+  ASSERT_EQ(info.status, SolverStatus::optimal) << (info.reason ? info.reason : "");
+  EXPECT_LE(p.linear_violation(x), 1e-9);
+  EXPECT_EQ(x[0], 0.0);
+  // x1 = 0.5 exactly; the path from 2.55e301 keeps it to that scale's rounding only.
+  EXPECT_LE(x[1], 0.5 + 1e-9);
+}
+
 // The Maros-Meszaros subset (tests/data/maros_meszaros, certified references): every problem,
 // the 10 with a semidefinite H included, to 1e-9 of the certified objective and 1e-9
 // feasibility relative to each row's scale, with an independent KKT certificate (NNLS
