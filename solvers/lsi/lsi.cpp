@@ -533,7 +533,7 @@ class LsiSolver final : public Solver {
           if (z_[i] > 0.0) continue;
           const double step = u_[j] / (u_[j] - z_[i]);  // in [0, 1]: u_j > 0 >= z_i
           if (blocking < 0 || step < alpha) {
-            alpha = std::min(step, 1.0);
+            alpha = step;
             blocking = j;
           }
         }

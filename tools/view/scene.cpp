@@ -73,10 +73,15 @@ std::vector<Vector3> exact_region(int dim, double r, int points) {
   return out;
 }
 
-// The enforced set for a region of radius r: the linear form's polytope, else exact.
-std::vector<Vector3> enforced_region(const FixtureLayout& layout, double r, int points) {
+// The set the layout enforces for a region of radius r (`enforced`, its radii): the linear
+// form's faces where it is a polytope (inner < outer), else the exact region (the nonlinear
+// form, a half-space, a radial band's preferred ball).
+std::vector<Vector3> enforced_region(const FixtureLayout& layout, const EnforcedRegion& enforced,
+                                     double r, int points) {
   const int dim = layout.dim;
-  if (layout.linear() && dim >= 2) return polytope_vertices(layout.normals, dim, layout.level(r));
+  if (layout.linear() && dim >= 2 && enforced.inner < enforced.outer) {
+    return polytope_vertices(layout.normals, dim, layout.level(r));
+  }
   return exact_region(dim, r, points);
 }
 
@@ -102,13 +107,13 @@ Json fixture_description(const FixtureSpec& spec, const FixtureLayout& layout, i
                    {"outer", number(layout.enforced_limit.outer)}};
   f["tolerance"] = number(layout.tolerance);
   const int dim = layout.dim;
-  f["regions"] = {{"preferred", vertices(exact_region(dim, layout.preferred, points), dim)},
-                  {"limit", vertices(exact_region(dim, layout.limit, points), dim)},
-                  {"enforced_preferred",
-                   vertices(layout.radial_band ? exact_region(dim, layout.preferred, points)
-                                               : enforced_region(layout, layout.preferred, points),
-                            dim)},
-                  {"enforced_limit", vertices(enforced_region(layout, layout.limit, points), dim)}};
+  f["regions"] = {
+      {"preferred", vertices(exact_region(dim, layout.preferred, points), dim)},
+      {"limit", vertices(exact_region(dim, layout.limit, points), dim)},
+      {"enforced_preferred",
+       vertices(enforced_region(layout, layout.enforced_preferred, layout.preferred, points), dim)},
+      {"enforced_limit",
+       vertices(enforced_region(layout, layout.enforced_limit, layout.limit, points), dim)}};
   return f;
 }
 
