@@ -74,6 +74,27 @@ TEST(Cli, ValidateNamesTheFileAndPathAndExitsTwo) {
   EXPECT_EQ(r.err, file.string() + ": frames: expected at least 1 element(s), got 0\n");
 }
 
+// validate prints each fixture's enforced region: the port's limit of 1.5 mm by an inscribed
+// 16-gon, faces at 1.5 cos(pi/16) = 1.47118 mm; its preferred 0.25 mm exact with the radial band
+// (the demo), by the faces at 0.25 cos(pi/16) = 0.245196 mm with the paper's slack per face.
+TEST(Cli, ValidatePrintsTheRegionEachFixtureEnforcesAndItsBandSlack) {
+  const CliRun radial = vfkit("validate " VFKIT_SOURCE_DIR "/configs/port_and_path.json");
+  EXPECT_EQ(radial.exit_code, 0) << radial.err;
+  EXPECT_NE(radial.out.find("  port: linear, 16 hyperplanes inscribed, band slack radial, limit "
+                            "0.0015 m enforced as [0.00147118, 0.0015], preferred 0.00025 "
+                            "enforced as [0.00025, 0.00025]"),
+            std::string::npos)
+      << radial.out;
+  const CliRun per_face =
+      vfkit("validate " VFKIT_SOURCE_DIR "/configs/port_and_path_soft_linear.json");
+  EXPECT_EQ(per_face.exit_code, 0) << per_face.err;
+  EXPECT_NE(per_face.out.find("  port: linear, 16 hyperplanes inscribed, band slack per_face, "
+                              "limit 0.0015 m enforced as [0.00147118, 0.0015], preferred "
+                              "0.00025 enforced as [0.000245196, 0.00025]"),
+            std::string::npos)
+      << per_face.out;
+}
+
 TEST(Cli, MissingFilesAndDirectoriesAreBadInputNotCrashes) {
   CliRun r = vfkit("validate /nonexistent/fixture.json");
   EXPECT_EQ(r.exit_code, 2);

@@ -167,6 +167,18 @@ TEST(Scene, PlacesEachFixturesErrorSpaceAtItsClosedFormTarget) {
   for (const Json& v : f["regions"]["preferred"]) {
     EXPECT_NEAR(std::hypot(v[0].get<double>(), v[1].get<double>()), 0.1, 1e-6);
   }
+  // Its band slack is radial: the preferred region is enforced exactly, the circle itself.
+  EXPECT_EQ(f["band"], "radial");
+  EXPECT_EQ(f["regions"]["enforced_preferred"], f["regions"]["preferred"]);
+  // With the paper's slack per face the faces enforce it: the inscribed octagon of 0.1.
+  Assembly per_face = assembly();
+  per_face.fixtures[1].constraint->band = BandSlack::per_face;
+  const Json g = view::build_scene(per_face, registry(), std::nullopt)["fixtures"][1];
+  EXPECT_EQ(g["band"], "per_face");
+  EXPECT_EQ(g["regions"]["enforced_preferred"].size(), 8u);
+  for (const Json& v : g["regions"]["enforced_preferred"]) {
+    EXPECT_NEAR(std::hypot(v[0].get<double>(), v[1].get<double>()), 0.1, 1e-6);
+  }
   EXPECT_TRUE(scene["fixtures"][0]["exact"].get<bool>());
   EXPECT_FALSE(scene["fixtures"][3]["constrained"].get<bool>());
 }
