@@ -66,6 +66,26 @@ void invert_lower(const Eigen::Ref<const MatrixX>& L, Eigen::Ref<MatrixX> X, Eig
   X.topRightCorner(h, r).setZero();
 }
 
+// J = L^-T for lower-triangular L, upper triangular (its strict lower part is set to zero):
+// column c solves L' j = e_c by back substitution, each step a dot product along L's
+// contiguous column r, so J is formed in its own layout without a transposed copy. `inv` holds
+// 1 / L(i, i). n^3/6 multiply-adds, as invert_lower(); used below its recursive size.
+void inverse_transpose_lower(const Eigen::Ref<const MatrixX>& L, Eigen::Ref<MatrixX> J,
+                             const double* inv) noexcept {
+  const Eigen::Index n = L.rows();
+  for (Eigen::Index c = 0; c < n; ++c) {
+    double* j = &J(0, c);
+    for (Eigen::Index r = c + 1; r < n; ++r) j[r] = 0.0;
+    j[c] = inv[c];
+    for (Eigen::Index r = c - 1; r >= 0; --r) {
+      const double* l = L.data() + r * L.outerStride();
+      double v = 0.0;
+      for (Eigen::Index k = r + 1; k <= c; ++k) v += l[k] * j[k];
+      j[r] = -v * inv[r];
+    }
+  }
+}
+
 // Every entry of v[0, size) is +0 or -0: the bit patterns without their sign bit OR to zero. An
 // integer reduction, so the compiler vectorises it, and exact (the entries are finite).
 bool all_zero(const double* v, Eigen::Index size) noexcept {
@@ -77,6 +97,12 @@ bool all_zero(const double* v, Eigen::Index size) noexcept {
 // Below this size the Cholesky factorisation is written out: Eigen's LLT calls an
 // out-of-line matrix-vector product per column, which costs more than the arithmetic.
 constexpr int kSmallCholesky = 24;
+// Below this size J = L^-T is formed by back substitution (inverse_transpose_lower()), above it
+// by invert_lower()'s recursive blocks.
+constexpr int kSmallInverse = 24;
+// Up to this many dense variables the products J'n are inlined dot products: Eigen's
+// out-of-line (vectorised) dot costs more than the arithmetic below it.
+constexpr int kInlineDot = 8;
 
 // In-place lower Cholesky factor of the lower triangle of A (left-looking, column by column).
 // Returns -1, or the first column whose pivot is not positive (its value in `pivot_value`).
@@ -225,43 +251,76 @@ bool DualActiveSet::analyse(const Problem& p) noexcept {
   dense_prefix_ = nd_ == 0 || dense_idx_[nd_ - 1] == nd_ - 1;
   separable_suffix_ = dense_prefix_ && nd_ + n_sep_ == n_;
 
-  // Row norms over all columns, then the normalised dense block.
+  // The dense block of A, unnormalised: A itself when the dense variables are its first
+  // columns, else a gathered copy. Rows are normalised on the fly by row_scale_ (dense_row()).
+  if (dense_prefix_) {
+    ad_ = A.data();
+  } else {
+    for (int i = 0; i < nd_; ++i) Ad_.col(i).head(m_) = A.col(dense_idx_[i]);
+    ad_ = Ad_.data();
+  }
+  ad_stride_ = dense_prefix_ ? A.outerStride() : Ad_.outerStride();
+
+  // Squared row norms over all columns, four rows at a time in registers (one store per row).
   auto scale = row_scale_.head(m_);
-  scale.setZero();
-  for (int i = 0; i < nd_; ++i) scale += A.col(dense_idx_[i]).cwiseAbs2();
+  {
+    double* sc = scale.data();
+    int k = 0;
+    for (; k + 4 <= m_; k += 4) {
+      double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+      for (int i = 0; i < nd_; ++i) {
+        const double* c = ad_ + i * ad_stride_ + k;
+        s0 += c[0] * c[0];
+        s1 += c[1] * c[1];
+        s2 += c[2] * c[2];
+        s3 += c[3] * c[3];
+      }
+      sc[k] = s0;
+      sc[k + 1] = s1;
+      sc[k + 2] = s2;
+      sc[k + 3] = s3;
+    }
+    for (; k < m_; ++k) {
+      double s0 = 0.0;
+      for (int i = 0; i < nd_; ++i) s0 += ad_[i * ad_stride_ + k] * ad_[i * ad_stride_ + k];
+      sc[k] = s0;
+    }
+  }
   for (int s = 0; s < n_sep_; ++s) {
     const int j = sep_list_[s];
     if (sep_row_[j] >= 0) scale[sep_row_[j]] += A(sep_row_[j], j) * A(sep_row_[j], j);
   }
   // 1/sqrt over the whole vector with packed square roots and divisions (a select would
-  // compile to one scalar sqrt and division per row), then empty rows back to 0.
+  // compile to one scalar sqrt and division per row); empty rows go back to 0 below.
   for (int k = 0; k < m_; ++k) row_empty_[static_cast<std::size_t>(k)] = scale[k] == 0.0;
   scale = scale.array().max(std::numeric_limits<double>::min()).sqrt().inverse();
-  for (int k = 0; k < m_; ++k)
-    if (row_empty_[static_cast<std::size_t>(k)]) scale[k] = 0.0;
-  for (int i = 0; i < nd_; ++i) Ad_.col(i).head(m_) = A.col(dense_idx_[i]).cwiseProduct(scale);
   for (int s = 0; s < n_sep_; ++s) {
     const int j = sep_list_[s];
     sep_coef_[j] = sep_row_[j] >= 0 ? A(sep_row_[j], j) * scale[sep_row_[j]] : 0.0;
   }
 
+  // One pass over the rows: kind, normalised bounds, the bounds the scan tests (infinite for
+  // equality and empty rows, which it never picks) and their tolerances.
+  const double tol = opt_.tolerance;
   for (int k = 0; k < m_; ++k) {
     const double lo = p.lbA[k], hi = p.ubA[k];
     if (lo >= kInfinity || hi <= -kInfinity) return false;
-    if (scale[k] == 0.0) {  // 0 = a'x for every x
+    if (row_empty_[static_cast<std::size_t>(k)]) {  // 0 = a'x for every x
+      scale[k] = 0.0;
       if ((is_lower_finite(lo) && lo > 0.0) || (is_upper_finite(hi) && hi < 0.0)) return false;
       row_kind_[k] = kSkip;
+      lbs_[k] = -kInf;
+      ubs_[k] = kInf;
+      tls_[k] = tus_[k] = 0.0;
       continue;
     }
-    lbn_[k] = is_lower_finite(lo) ? lo * scale[k] : -kInf;
-    ubn_[k] = is_upper_finite(hi) ? hi * scale[k] : kInf;
-    row_kind_[k] = (is_lower_finite(lo) && lo == hi) ? kEquality : kNormal;
-  }
-  const double tol = opt_.tolerance;
-  for (int k = 0; k < m_; ++k) {
-    const bool scan = row_kind_[k] == kNormal;
-    lbs_[k] = scan ? lbn_[k] : -kInf;
-    ubs_[k] = scan ? ubn_[k] : kInf;
+    const bool lower = is_lower_finite(lo), upper = is_upper_finite(hi);
+    lbn_[k] = lower ? lo * scale[k] : -kInf;
+    ubn_[k] = upper ? hi * scale[k] : kInf;
+    const bool equality = lower && lo == hi;
+    row_kind_[k] = equality ? kEquality : kNormal;
+    lbs_[k] = !equality ? lbn_[k] : -kInf;
+    ubs_[k] = !equality ? ubn_[k] : kInf;
     tls_[k] = lbs_[k] > -kInf ? tol * std::abs(lbs_[k]) : 0.0;
     tus_[k] = ubs_[k] < kInf ? tol * std::abs(ubs_[k]) : 0.0;
   }
@@ -334,13 +393,20 @@ void DualActiveSet::cold_start(const Problem& p) noexcept {
       xd_.head(nd_) = -d_.head(nd_);
       L.transpose().solveInPlace(xd_.head(nd_));
     } else {
-      // J = L^-T.
+      // J = L^-T, formed once per factorisation and kept in scratch_ in J's own layout (a
+      // repeated cold start, or the next proximal iteration, copies it contiguously).
       if (!inverse_ready_) {
-        invert_lower(L_.topLeftCorner(nd_, nd_), scratch_.topLeftCorner(nd_, nd_),
-                     R_.topLeftCorner(nd_, nd_), inv_diag_.data());
+        if (nd_ <= kSmallInverse) {
+          inverse_transpose_lower(L_.topLeftCorner(nd_, nd_), scratch_.topLeftCorner(nd_, nd_),
+                                  inv_diag_.data());
+        } else {
+          invert_lower(L_.topLeftCorner(nd_, nd_), R_.topLeftCorner(nd_, nd_),
+                       J_.topLeftCorner(nd_, nd_), inv_diag_.data());
+          scratch_.topLeftCorner(nd_, nd_) = R_.topLeftCorner(nd_, nd_).transpose();
+        }
         inverse_ready_ = true;
       }
-      Jd = scratch_.topLeftCorner(nd_, nd_).transpose();
+      Jd = scratch_.topLeftCorner(nd_, nd_);
       // Unconstrained minimiser: x = -H^-1 g = -J J' g, J upper triangular. Inlined over J's
       // contiguous columns: Eigen's out-of-line triangular products cost more than the
       // arithmetic at these sizes.
@@ -372,7 +438,8 @@ double DualActiveSet::value(int id) const noexcept {
   if (sides_.is_row(id)) {
     const int k = ConstraintSides::row(id);
     double v = 0.0;
-    for (int i = 0; i < nd_; ++i) v += Ad_(k, i) * xd_[i];
+    for (int i = 0; i < nd_; ++i) v += dense_a(k, i) * xd_[i];
+    v *= row_scale_[k];
     for (int j = row_sep_first_[k]; j >= 0; j = sep_next_[j]) v += sep_coef_[j] * x_[j];
     return ConstraintSides::upper(id) ? -v : v;
   }
@@ -412,7 +479,7 @@ void DualActiveSet::compute_directions(int id) noexcept {
       const int k = ConstraintSides::row(id);
       for (int j = row_sep_first_[k]; j >= 0; j = sep_next_[j]) activate(j);
       ak_.head(neff_).setZero();
-      for (int i = 0; i < nd_; ++i) ak_[i] = Ad_(k, i);
+      for (int i = 0; i < nd_; ++i) ak_[i] = dense_a(k, i) * row_scale_[k];
       for (int j = row_sep_first_[k]; j >= 0; j = sep_next_[j])
         ak_[wmap_[j]] = sep_coef_[j] / sep_sqrt_[j];
     } else {
@@ -437,8 +504,19 @@ void DualActiveSet::compute_directions(int id) noexcept {
     if (nd_ > 0) {
       // Small products as inlined dot products: Eigen's out-of-line gemv costs more than
       // the arithmetic at these sizes.
-      for (int i = 0; i < nd_; ++i) ak_[i] = Ad_(k, i);
-      for (int c = 0; c < neff_; ++c) d[c] = J_.col(c).head(nd_).dot(ak_.head(nd_));
+      const double sk = row_scale_[k];
+      for (int i = 0; i < nd_; ++i) ak_[i] = dense_a(k, i) * sk;
+      if (nd_ <= kInlineDot) {
+        const double* a = ak_.data();
+        for (int c = 0; c < neff_; ++c) {
+          const double* jc = &J_(0, c);
+          double v = 0.0;
+          for (int i = 0; i < nd_; ++i) v += jc[i] * a[i];
+          d[c] = v;
+        }
+      } else {
+        for (int c = 0; c < neff_; ++c) d[c] = J_.col(c).head(nd_).dot(ak_.head(nd_));
+      }
     } else {
       d.setZero();
     }
@@ -516,7 +594,8 @@ double DualActiveSet::normal_dot_z(int id) const noexcept {
   if (sides_.is_row(id)) {
     const int k = ConstraintSides::row(id);
     v = 0.0;
-    for (int i = 0; i < nd_; ++i) v += Ad_(k, i) * z_[i];
+    for (int i = 0; i < nd_; ++i) v += dense_a(k, i) * z_[i];
+    v *= row_scale_[k];
     for (int j = row_sep_first_[k]; j >= 0; j = sep_next_[j]) v += sep_coef_[j] * z_[wmap_[j]];
   } else {
     const int j = sides_.variable(id);
@@ -644,9 +723,10 @@ int DualActiveSet::most_violated(bool first_pass) noexcept {
   // Most violated constraint, in normalised units.
   if (nd_ > 0) {
     // Four rows at a time, their sums kept in registers across the columns: one store per
-    // row instead of one per row and column.
-    const double* ad = Ad_.data();
-    const Eigen::Index stride = Ad_.outerStride();
+    // row instead of one per row and column; normalised by the row scale at the store.
+    const double* ad = ad_;
+    const Eigen::Index stride = ad_stride_;
+    const double* sc = row_scale_.data();
     double* rv = row_value_.data();
     int k = 0;
     for (; k + 4 <= m_; k += 4) {
@@ -659,15 +739,15 @@ int DualActiveSet::most_violated(bool first_pass) noexcept {
         r2 += c[2] * xi;
         r3 += c[3] * xi;
       }
-      rv[k] = r0;
-      rv[k + 1] = r1;
-      rv[k + 2] = r2;
-      rv[k + 3] = r3;
+      rv[k] = r0 * sc[k];
+      rv[k + 1] = r1 * sc[k + 1];
+      rv[k + 2] = r2 * sc[k + 2];
+      rv[k + 3] = r3 * sc[k + 3];
     }
     for (; k < m_; ++k) {
       double r = 0.0;
       for (int i = 0; i < nd_; ++i) r += ad[i * stride + k] * xd_[i];
-      rv[k] = r;
+      rv[k] = r * sc[k];
     }
   } else {
     row_value_.head(m_).setZero();
@@ -821,7 +901,7 @@ bool DualActiveSet::working_normal(int id, Eigen::Ref<VectorX> v) noexcept {
   v.head(neff_).setZero();
   if (sides_.is_row(id)) {
     const int k = ConstraintSides::row(id);
-    for (int i = 0; i < nd_; ++i) v[i] = Ad_(k, i);
+    for (int i = 0; i < nd_; ++i) v[i] = dense_a(k, i) * row_scale_[k];
     for (int j = row_sep_first_[k]; j >= 0; j = sep_next_[j])
       v[wmap_[j]] = sep_coef_[j] / sep_sqrt_[j];
   } else {

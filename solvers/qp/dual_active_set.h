@@ -169,6 +169,8 @@ class DualActiveSet {
   void compute_directions(int id) noexcept;  ///< d = J'n, z = J2 d2, r = R^-1 d1
   void range_space_directions() noexcept;    ///< the same with J = T Q1 (implicit mode)
   double normal_dot_z(int id) const noexcept;
+  /// Entry (k, i) of A's dense block, unnormalised (times row_scale_[k]: the normalised row).
+  double dense_a(int k, int i) const noexcept { return ad_[i * ad_stride_ + k]; }
   void step_primal(double t) noexcept;
   void add_active(int id, double multiplier, bool equality) noexcept;
   void drop_active(int position) noexcept;
@@ -203,8 +205,10 @@ class DualActiveSet {
   bool dense_prefix_ = true;       // dense variables are exactly 0..nd_-1
   bool separable_suffix_ = false;  // ... and the separable ones exactly nd_..n_-1
 
-  // Normalised rows.
-  MatrixX Ad_;                    // m x nd: normalised dense block of A
+  // Rows: A's dense block unnormalised (ad_), normalised by row_scale_ where it is read.
+  MatrixX Ad_;                    // m x nd: the dense block gathered, when not A's first columns
+  const double* ad_ = nullptr;    // the dense block: A's data (dense_prefix_) or Ad_'s
+  Eigen::Index ad_stride_ = 0;    // its column stride
   VectorX ak_;                    // nd: one row of Ad_
   VectorX row_scale_;             // m: 1/||row|| (0 for an empty row)
   std::vector<char> row_empty_;   // m: the row has no non-zero entry (analyse())
@@ -219,7 +223,7 @@ class DualActiveSet {
   MatrixX L_;            // n x n: Cholesky factor of H_DD (lower)
   MatrixX J_;            // n x n: J = L^-T Q over the working coordinates
   MatrixX R_;            // n x n: upper triangular
-  MatrixX scratch_;      // n x n: L^-1 of the dense block
+  MatrixX scratch_;      // n x n: J = L^-T of the dense block, as cold_start() starts from it
   VectorX inv_diag_;     // nd: 1 / L(i, i), so substitutions multiply
   double jscale_ = 0.0;  // max 1 / L(i, i): the size of J = L^-T, the scale of its rounding
   VectorX gd_, xd_;      // dense gradient and iterate (nd)
@@ -240,7 +244,7 @@ class DualActiveSet {
   double x_peak_ = 0.0;
   bool dependent_ = false;
   bool implicit_ = false;       // J_ holds Q and L^-T is applied on the fly
-  bool inverse_ready_ = false;  // scratch_ holds L^-1 for this solve
+  bool inverse_ready_ = false;  // scratch_ holds L^-T for this solve
 
   // Proximal path (semidefinite H): prox_ holds min 0.5 x'(H + eps I)x + (g - eps x_k)'x
   // over the same constraints, sized by configure().

@@ -328,14 +328,16 @@ KktReport kkt_certificate(const Problem& p, const VectorX& x, double active_tol)
   const VectorX grad = Hx + p.g;
   const VectorX u = cols.empty() ? VectorX() : nnls(C, grad);
   const VectorX Nu = cols.empty() ? VectorX::Zero(n) : VectorX(C * u);
-  report.stationarity =
-      (grad - Nu).lpNorm<Eigen::Infinity>() /
-      std::max(Hx.lpNorm<Eigen::Infinity>() + p.g.lpNorm<Eigen::Infinity>(), 1e-300);
+  // The scale of Hx's rounding: ||H||_max ||x||_inf (see KktReport).
+  const double hx_scale = p.H.cwiseAbs().maxCoeff() * x.lpNorm<Eigen::Infinity>();
+  report.stationarity = (grad - Nu).lpNorm<Eigen::Infinity>() /
+                        std::max(hx_scale + p.g.lpNorm<Eigen::Infinity>(), 1e-300);
   // Lagrangian dual value D(u) = -0.5 (g - Nu)' H^-1 (g - Nu) + b'u  <=  f*  <=  f(x).
   const VectorX gr = p.g - Nu;
   const double dual = -0.5 * gr.dot(p.H.ldlt().solve(gr)) + (cols.empty() ? 0.0 : b.dot(u));
   const double f = objective_of(p, x);
-  const double scale = std::abs(f) + 0.5 * std::abs(x.dot(Hx)) + std::abs(p.g.dot(x));
+  const double scale =
+      std::abs(f) + 0.5 * hx_scale * x.lpNorm<Eigen::Infinity>() + std::abs(p.g.dot(x));
   report.gap = std::abs(f - dual) / std::max(scale, 1e-300);
   return report;
 }

@@ -52,10 +52,14 @@ double relative_violation(const Problem& problem, const VectorX& x);
 /// stationarity residual relative to ||Hx||+||g||, the duality gap f(x) - D(u) relative to the
 /// objective's scale, and the primal violation.
 struct KktReport {
-  double primal = 0.0;        ///< relative_violation
-  double stationarity = 0.0;  ///< ||Hx + g - N u||_inf / (||Hx||_inf + ||g||_inf)
-  double gap = 0.0;           ///< |f(x) - D(u)| / (|f(x)| + 0.5|x'Hx| + |g'x|)
-  int active = 0;             ///< constraint sides found active
+  double primal = 0.0;  ///< relative_violation
+  /// ||Hx + g - N u||_inf / (||H||_max ||x||_inf + ||g||_inf): relative to the size of the
+  /// terms of Hx, not of Hx itself, which vanishes at an optimum with g = 0 (TAME) and would
+  /// turn its rounding into a relative error of 1.
+  double stationarity = 0.0;
+  /// |f(x) - D(u)| / (|f(x)| + 0.5 ||H||_max ||x||_inf^2 + |g'x|), the same scale.
+  double gap = 0.0;
+  int active = 0;  ///< constraint sides found active
 };
 KktReport kkt_certificate(const Problem& problem, const VectorX& x, double active_tol = 1e-7);
 
