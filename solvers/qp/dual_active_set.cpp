@@ -66,22 +66,30 @@ void invert_lower(const Eigen::Ref<const MatrixX>& L, Eigen::Ref<MatrixX> X, Eig
   X.topRightCorner(h, r).setZero();
 }
 
-// J = L^-T for lower-triangular L, upper triangular (its strict lower part is set to zero):
-// column c solves L' j = e_c by back substitution, each step a dot product along L's
-// contiguous column r, so J is formed in its own layout without a transposed copy. `inv` holds
-// 1 / L(i, i). n^3/6 multiply-adds, as invert_lower(); used below its recursive size.
+// J = L^-T for lower-triangular L, upper triangular (its strict lower part is set to zero),
+// formed in J's own layout (no transposed copy). J' = L^-1 solves L X = I; row k of X is
+// column k of J, so forward substitution on every column at once is, for k = 0, 1, ...:
+// column k is final once scaled by 1 / L(k, k), then L(i, k) times it leaves each later column
+// i. The updates of one k are independent axpys along contiguous columns, so the only
+// dependency chain is the n steps of k (a column-by-column substitution chains n^2 / 2 dot
+// products). `inv` holds 1 / L(i, i); n^3/6 multiply-adds. Used below invert_lower()'s
+// recursive size.
 void inverse_transpose_lower(const Eigen::Ref<const MatrixX>& L, Eigen::Ref<MatrixX> J,
                              const double* inv) noexcept {
   const Eigen::Index n = L.rows();
   for (Eigen::Index c = 0; c < n; ++c) {
     double* j = &J(0, c);
-    for (Eigen::Index r = c + 1; r < n; ++r) j[r] = 0.0;
-    j[c] = inv[c];
-    for (Eigen::Index r = c - 1; r >= 0; --r) {
-      const double* l = L.data() + r * L.outerStride();
-      double v = 0.0;
-      for (Eigen::Index k = r + 1; k <= c; ++k) v += l[k] * j[k];
-      j[r] = -v * inv[r];
+    for (Eigen::Index r = 0; r < n; ++r) j[r] = 0.0;
+    j[c] = 1.0;
+  }
+  for (Eigen::Index k = 0; k < n; ++k) {
+    double* jk = &J(0, k);
+    for (Eigen::Index r = 0; r <= k; ++r) jk[r] *= inv[k];
+    const double* l = L.data() + k * L.outerStride();
+    for (Eigen::Index i = k + 1; i < n; ++i) {
+      double* ji = &J(0, i);
+      const double f = l[i];
+      for (Eigen::Index r = 0; r <= k; ++r) ji[r] -= f * jk[r];
     }
   }
 }
