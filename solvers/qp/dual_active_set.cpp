@@ -1182,16 +1182,34 @@ bool DualActiveSet::add_warm_set() noexcept {
     const int id = warm_ids_[w];
     if (!is_active_[id] && warm_admissible(id)) force_add(id, false);
   }
-  // The warm point is a valid start only if every inequality multiplier is non-negative;
-  // those negative at the rounding level are zero.
-  double umax = 0.0;
-  for (int i = q_eq; i < q_; ++i) umax = std::max(umax, std::abs(u_[i]));
-  for (int i = q_eq; i < q_; ++i) {
-    if (u_[i] < 0.0) {
-      if (u_[i] < -1e3 * kEps * umax) return false;
-      u_[i] = 0.0;
+  // The warm point starts iterate() only if every inequality multiplier is non-negative;
+  // those negative at the rounding level are zero. The others are dropped one at a time, the
+  // most negative first, each with Goldfarb-Idnani's full step for a removal: with z and r the
+  // directions of the dropped normal n_p against the remaining set, x + (-u_p) z minimises on
+  // that set (its normals stay satisfied, N'z = 0) with multipliers u + u_p r. The set shrinks
+  // every time, so this ends dual feasible, having kept the rest of the warm set.
+  for (;;) {
+    double umax = 0.0;
+    for (int i = q_eq; i < q_; ++i) umax = std::max(umax, std::abs(u_[i]));
+    int worst = -1;
+    for (int i = 0; i < q_; ++i) {
+      if (act_eq_[i] || !(u_[i] < -1e3 * kEps * umax)) continue;
+      if (worst < 0 || u_[i] < u_[worst]) worst = i;
     }
+    if (worst < 0) break;
+    if (iterations_ >= max_iter_) return false;
+    const int id = act_id_[worst];
+    const double t = -u_[worst];
+    drop_active(worst);
+    compute_directions(id);
+    if (dependent_ || !(ztn_ > 0.0) || !std::isfinite(t)) return false;  // the cold path
+    step_primal(t);
+    if (q_ > 0) u_.head(q_) -= t * r_.head(q_);
+    x_peak_ = std::max(x_peak_, x_norm());
+    ++iterations_;
   }
+  for (int i = q_eq; i < q_; ++i)
+    if (!act_eq_[i] && u_[i] < 0.0) u_[i] = 0.0;
   return true;
 }
 

@@ -149,8 +149,9 @@ class DualActiveSet {
   /// Adds every equality row and fixed bound to the working set (the start of a cold path).
   Outcome add_equalities() noexcept;
   /// Adds the previous solve's inequalities admissible at the current point (after
-  /// add_equalities); false if a multiplier comes out negative beyond rounding, in which case
-  /// the warm point is no valid start.
+  /// add_equalities), then drops those whose multiplier comes out negative beyond rounding
+  /// (each with the minimiser's move to the smaller set), so the set is dual feasible; false
+  /// only if a drop meets rounding trouble or max_iterations, and the cold path starts over.
   bool add_warm_set() noexcept;
   Outcome active_set(const Problem& p, bool warm) noexcept;
   void keep_active_set() noexcept;
