@@ -188,6 +188,7 @@ void DualActiveSet::configure(int n, int m) {
   xk_ = VectorX::Zero(n);
   xnext_ = VectorX::Zero(n);
   hd_ = VectorX::Zero(n);
+  dg_ = VectorX::Zero(n);
   hot_valid_ = false;
   q_ = 0;
   nd_ = 0;
@@ -1182,12 +1183,18 @@ bool DualActiveSet::add_warm_set() noexcept {
     const int id = warm_ids_[w];
     if (!is_active_[id] && warm_admissible(id)) force_add(id, false);
   }
-  // The warm point starts iterate() only if every inequality multiplier is non-negative;
-  // those negative at the rounding level are zero. The others are dropped one at a time, the
-  // most negative first, each with Goldfarb-Idnani's full step for a removal: with z and r the
-  // directions of the dropped normal n_p against the remaining set, x + (-u_p) z minimises on
-  // that set (its normals stay satisfied, N'z = 0) with multipliers u + u_p r. The set shrinks
-  // every time, so this ends dual feasible, having kept the rest of the warm set.
+  return restore_dual_feasibility(q_eq);
+}
+
+// A working set starts iterate() only if every inequality multiplier is non-negative; those
+// negative at the rounding level are zero. The others are dropped one at a time, the most
+// negative first, each with Goldfarb-Idnani's full step for a removal: with z and r the
+// directions of the dropped normal n_p against the remaining set, x + (-u_p) z minimises on
+// that set (its normals stay satisfied, N'z = 0) with multipliers u + u_p r. The set shrinks
+// every time, so this ends dual feasible with the rest of the set kept. Positions below
+// `first` are equalities. False if a drop meets rounding trouble or max_iterations.
+bool DualActiveSet::restore_dual_feasibility(int first) noexcept {
+  const int q_eq = first;
   for (;;) {
     double umax = 0.0;
     for (int i = q_eq; i < q_; ++i) umax = std::max(umax, std::abs(u_[i]));
@@ -1333,6 +1340,47 @@ double DualActiveSet::line_step(const Problem& p, const Eigen::Ref<const VectorX
 // the answer does not depend on the caller's guess: among the solutions of an
 // equality-constrained problem it is the one of least norm (the component of x in
 // null(H) and null(A) never moves from 0).
+// The next proximal iteration from the last one's Goldfarb-Idnani state: H + eps I, its
+// factorisation and the constraints are unchanged, only g moved by dg = -eps (x_k+1 - x_k).
+// On the same working set the minimiser and multipliers move by dx = -J2 J2' dg and
+// du = R^-1 J1' dg, the directions compute_directions() forms for a normal, here for dg (in
+// working coordinates). Then multipliers that turned negative are dropped and the method goes
+// on adding violated constraints: O(n^2) for an unchanged set instead of re-adding all of it.
+DualActiveSet::Outcome DualActiveSet::continue_proximal(const Problem& p) noexcept {
+  auto v = ak_.head(neff_);
+  for (int i = 0; i < nd_; ++i) v[i] = dg_[dense_idx_[i]];
+  for (int w = nd_; w < neff_; ++w) v[w] = dg_[wvar_[w]];
+  if (implicit_) {
+    // v = Leff^-1 dg, then d1 = Q1'v and z = Leff^-T (v - Q1 d1).
+    if (nd_ > 0)
+      L_.topLeftCorner(nd_, nd_).triangularView<Eigen::Lower>().solveInPlace(v.head(nd_));
+    for (int w = nd_; w < neff_; ++w) v[w] /= sep_sqrt_[wvar_[w]];
+    range_space_directions();
+  } else {
+    for (int c = 0; c < neff_; ++c) d_[c] = J_.col(c).head(neff_).dot(v);
+    auto z = z_.head(neff_);
+    z.setZero();
+    for (int c = q_; c < neff_; ++c) z += J_.col(c).head(neff_) * d_[c];
+  }
+  if (q_ > 0) {
+    r_.head(q_) = d_.head(q_);
+    R_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().solveInPlace(r_.head(q_));
+    u_.head(q_) += r_.head(q_);
+  }
+  step_primal(-1.0);
+  // Separable variables outside the working space sit at their own minimisers -g_j / h_j.
+  for (int s = 0; s < n_sep_; ++s) {
+    const int j = sep_list_[s];
+    if (wmap_[j] < 0) x_[j] = -p.g[j] / sep_h_[j];
+  }
+  if (!xd_.head(nd_).allFinite()) return Outcome::numerical_error;
+  x_peak_ = std::max(x_peak_, x_norm());
+  int q_eq = 0;
+  while (q_eq < q_ && act_eq_[q_eq]) ++q_eq;
+  if (!restore_dual_feasibility(q_eq)) return Outcome::numerical_error;
+  return iterate();
+}
+
 SolveInfo DualActiveSet::solve_proximal(const Problem& p, Eigen::Ref<VectorX> x,
                                         SolveInfo info) noexcept {
   int total_iterations = 0;
@@ -1371,13 +1419,26 @@ SolveInfo DualActiveSet::solve_proximal(const Problem& p, Eigen::Ref<VectorX> x,
   const double gmax = p.g.lpNorm<Eigen::Infinity>();
   xk_.setZero();
   bool warm = opt_.warm_start && warm_count_ > 0;
+  bool gi_state = false;  // the last iteration left a Goldfarb-Idnani state to continue from
   int unbounded_steps = 0;
   double last_step = std::numeric_limits<double>::infinity();
   for (prox_iterations_ = 1;; ++prox_iterations_) {
+    // dg = the change of the proximal gradient g - eps x_k since the last iteration.
+    dg_ = prox_.g;
     prox_.g = p.g - prox_eps_ * xk_;
+    dg_ = prox_.g - dg_;
     load_gradient(prox_);
     iterations_ = 0;
-    const Outcome outcome = active_set(prox_, warm);
+    Outcome outcome = Outcome::numerical_error;
+    if (gi_state) {
+      outcome = continue_proximal(prox_);
+      hot_used_ = false;
+      warm_used_ = true;
+    }
+    if (outcome != Outcome::ok) outcome = active_set(prox_, warm);
+    // J_, R_ and the working set hold the Goldfarb-Idnani state unless the hot start settled
+    // the iteration (it leaves V and chol(G) there).
+    gi_state = outcome == Outcome::ok && !hot_used_;
     total_iterations += iterations_;
     if (outcome != Outcome::ok) {
       scatter_x(x);

@@ -153,6 +153,11 @@ class DualActiveSet {
   /// (each with the minimiser's move to the smaller set), so the set is dual feasible; false
   /// only if a drop meets rounding trouble or max_iterations, and the cold path starts over.
   bool add_warm_set() noexcept;
+  /// Drops inequalities with negative multipliers (positions from `first` on) until the
+  /// working set is dual feasible, moving x to the minimiser on the smaller set each time.
+  bool restore_dual_feasibility(int first) noexcept;
+  /// The next proximal iteration from the last one's working set (only g has changed).
+  Outcome continue_proximal(const Problem& p) noexcept;
   Outcome active_set(const Problem& p, bool warm) noexcept;
   void keep_active_set() noexcept;
   SolveInfo solve_proximal(const Problem& p, Eigen::Ref<VectorX> x, SolveInfo info) noexcept;
@@ -253,6 +258,7 @@ class DualActiveSet {
   VectorX xk_;     // n: the proximal centre x_k
   VectorX xnext_;  // n: the outer iterate x_k+1
   VectorX hd_;     // n: H (x_k+1 - x_k), the curvature of the step
+  VectorX dg_;     // n: the change of the proximal gradient g - eps x_k between iterations
   double prox_eps_ = 0.0;
   int failed_pivot_ = -1;      // dense position of the Cholesky pivot that was not positive
   double failed_value_ = 0.0;  // its value (the Schur complement before the square root)
