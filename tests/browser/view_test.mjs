@@ -49,7 +49,8 @@ function run(args, program = vfkit) {
     let out = '';
     child.stdout.on('data', (d) => { out += d; });
     child.on('error', reject);
-    child.on('exit', (code) => (code === 0 ? resolve(out) : reject(new Error(`vfkit ${args.join(' ')}: exit ${code}`))));
+    // A failure carries the program's output: what it printed says why (a hold of the scenario).
+    child.on('exit', (code) => (code === 0 ? resolve(out) : reject(new Error(`${program} ${args.join(' ')}: exit ${code}\n${out}`))));
   });
 }
 
