@@ -178,7 +178,10 @@ async function checkLive() {
   await page.waitForFunction(() => window.vfkitView && (window.vfkitView.ready || window.vfkitView.error));
   const listening = server.output().match(/listening on (127\.0\.0\.1:\d+)/);
   check(listening !== null, `vfkit serve printed its address (${listening && listening[1]})`);
-  const driven = await run([serveScenario, config, '--server', listening[1]], '/usr/bin/python3');
+  // Paced on the fixture's period (8.3 s): unpaced the session can end within a couple of the
+  // page's polls when software WebGL keeps the page's thread busy, and the page then sees one
+  // sample, not the session being followed.
+  const driven = await run([serveScenario, config, '--server', listening[1], '--pace'], '/usr/bin/python3');
   const finalQ = JSON.parse(driven.match(/final q (\[.*\])/)[1]);
   // The page polls every 100 ms: wait until it shows the session's last command.
   await page.waitForFunction((q) => {
