@@ -572,7 +572,7 @@ void DualActiveSet::compute_directions(int id) noexcept {
 
 // Implicit J = T Q (T = Leff^-T) keeps only Q1, the active columns of Q, in J_: with
 // v = T'n in ak_, d1 = Q1'v and the part of v outside the active normals' span,
-// w = v - Q1 d1 (Gram-Schmidt, twice for orthogonality), is Q2 d2, so |d2| = |w| and
+// w = v - Q1 d1 (Gram-Schmidt, see below), is Q2 d2, so |d2| = |w| and
 // z = T Q2 d2 = T w. Every operation is O(neff q) instead of the O(neff^2) of rotating the
 // whole of Q, which for the 100-DoF chain with a handful of active rows was the largest cost
 // after the factorisation. On return ak_ holds w (add_active() appends w / |w| to Q1).
@@ -580,6 +580,11 @@ void DualActiveSet::range_space_directions() noexcept {
   auto v = ak_.head(neff_);
   const double dn = v.norm();
   for (int c = 0; c < q_; ++c) d_[c] = 0.0;
+  // Modified Gram-Schmidt against Q1, repeated only when the pass cancelled more than
+  // 1 - 1/sqrt(2) of |v| (the Daniel-Gragg-Kaufman-Stewart criterion: a second pass then
+  // restores orthogonality to rounding, "twice is enough"); without cancellation one pass
+  // leaves w orthogonal to Q1 to rounding already.
+  double before = dn;
   for (int pass = 0; pass < 2; ++pass) {
     for (int c = 0; c < q_; ++c) {
       const auto qc = J_.col(c).head(neff_);
@@ -587,6 +592,9 @@ void DualActiveSet::range_space_directions() noexcept {
       d_[c] += e;
       v -= e * qc;
     }
+    const double after = v.norm();
+    if (q_ == 0 || after > std::sqrt(0.5) * before) break;
+    before = after;
   }
   d2norm_ = v.norm();
   dependent_ = !(d2norm_ > kDependence * std::max(dn, jscale_));
