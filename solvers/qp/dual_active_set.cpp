@@ -1200,9 +1200,8 @@ bool DualActiveSet::add_warm_set() noexcept {
 // directions of the dropped normal n_p against the remaining set, x + (-u_p) z minimises on
 // that set (its normals stay satisfied, N'z = 0) with multipliers u + u_p r. The set shrinks
 // every time, so this ends dual feasible with the rest of the set kept. Positions below
-// `first` are equalities. False if a drop meets rounding trouble or max_iterations.
-bool DualActiveSet::restore_dual_feasibility(int first) noexcept {
-  const int q_eq = first;
+// `q_eq` are equalities. False if a drop meets rounding trouble or max_iterations.
+bool DualActiveSet::restore_dual_feasibility(int q_eq) noexcept {
   for (;;) {
     double umax = 0.0;
     for (int i = q_eq; i < q_; ++i) umax = std::max(umax, std::abs(u_[i]));

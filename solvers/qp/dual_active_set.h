@@ -153,9 +153,9 @@ class DualActiveSet {
   /// (each with the minimiser's move to the smaller set), so the set is dual feasible; false
   /// only if a drop meets rounding trouble or max_iterations, and the cold path starts over.
   bool add_warm_set() noexcept;
-  /// Drops inequalities with negative multipliers (positions from `first` on) until the
-  /// working set is dual feasible, moving x to the minimiser on the smaller set each time.
-  bool restore_dual_feasibility(int first) noexcept;
+  /// Drops inequalities with negative multipliers (the first q_eq positions are equalities)
+  /// until the working set is dual feasible, moving x to the minimiser on the smaller set.
+  bool restore_dual_feasibility(int q_eq) noexcept;
   /// The next proximal iteration from the last one's working set (only g has changed).
   Outcome continue_proximal(const Problem& p) noexcept;
   Outcome active_set(const Problem& p, bool warm) noexcept;
@@ -215,7 +215,7 @@ class DualActiveSet {
   MatrixX Ad_;                    // m x nd: the dense block gathered, when not A's first columns
   const double* ad_ = nullptr;    // the dense block: A's data (dense_prefix_) or Ad_'s
   Eigen::Index ad_stride_ = 0;    // its column stride
-  VectorX ak_;                    // nd: one row of Ad_
+  VectorX ak_;                    // n: a normalised row of the dense block (T'n when implicit_)
   VectorX row_scale_;             // m: 1/||row|| (0 for an empty row)
   std::vector<char> row_empty_;   // m: the row has no non-zero entry (analyse())
   VectorX lbn_, ubn_;             // m: normalised bounds (+-inf kept as +-inf)
