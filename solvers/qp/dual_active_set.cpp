@@ -261,7 +261,7 @@ bool DualActiveSet::analyse(const Problem& p) noexcept {
   separable_suffix_ = dense_prefix_ && nd_ + n_sep_ == n_;
 
   // The dense block of A, unnormalised: A itself when the dense variables are its first
-  // columns, else a gathered copy. Rows are normalised on the fly by row_scale_ (dense_row()).
+  // columns, else a gathered copy. Rows are normalised where read, times row_scale_ (dense_a()).
   if (dense_prefix_) {
     ad_ = A.data();
   } else {
@@ -1335,18 +1335,6 @@ double DualActiveSet::line_step(const Problem& p, const Eigen::Ref<const VectorX
   return t;
 }
 
-// Semidefinite H: proximal-point outer iterations (Rockafellar's method; DAQP's treatment of
-// semidefinite problems),
-//     x_k+1 = argmin 0.5 x'Hx + g'x + eps/2 |x - x_k|^2   over the same constraints,
-// each a strictly convex QP solved by the direct path on H + eps I (factorised once), warm
-// from the previous active set and, while the active set holds, by the hot start's V and G
-// alone. The KKT conditions of the subproblem are those of the original problem with the
-// stationarity residual eps (x_k+1 - x_k), so x_k+1 = x_k is exactly optimal; the iteration
-// stops when that residual is below 1e-2 tolerance (|g| + max H_ii |x|), or below 1e-10 of it
-// and no longer halving (rounding, or curvature far below eps). It starts from x_0 = 0, so
-// the answer does not depend on the caller's guess: among the solutions of an
-// equality-constrained problem it is the one of least norm (the component of x in
-// null(H) and null(A) never moves from 0).
 // The next proximal iteration from the last one's Goldfarb-Idnani state: H + eps I, its
 // factorisation and the constraints are unchanged, only g moved by dg = -eps (x_k+1 - x_k).
 // On the same working set the minimiser and multipliers move by dx = -J2 J2' dg and
@@ -1388,6 +1376,18 @@ DualActiveSet::Outcome DualActiveSet::continue_proximal(const Problem& p) noexce
   return iterate();
 }
 
+// Semidefinite H: proximal-point outer iterations (Rockafellar's method; DAQP's treatment of
+// semidefinite problems),
+//     x_k+1 = argmin 0.5 x'Hx + g'x + eps/2 |x - x_k|^2   over the same constraints,
+// each a strictly convex QP solved by the direct path on H + eps I (factorised once),
+// continuing from the previous iteration's working set (continue_proximal()), or by the hot
+// start's V and G when that settled the previous one. The KKT conditions of the subproblem are
+// those of the original problem with the stationarity residual eps (x_k+1 - x_k), so x_k+1 = x_k is
+// exactly optimal; the iteration stops when that residual is below 1e-2 tolerance (|g| + max H_ii
+// |x|), or below 1e-10 of it and no longer halving (rounding, or curvature far below eps). It
+// starts from x_0 = 0, so the answer does not depend on the caller's guess: among the solutions of
+// an equality-constrained problem it is the one of least norm (the component of x in null(H) and
+// null(A) never moves from 0).
 SolveInfo DualActiveSet::solve_proximal(const Problem& p, Eigen::Ref<VectorX> x,
                                         SolveInfo info) noexcept {
   int total_iterations = 0;
