@@ -184,7 +184,7 @@ void DualActiveSet::configure(int n, int m) {
   is_active_.assign(sides_.count(n), 0);
   warm_ids_.assign(n, 0);
   warm_count_ = 0;
-  prox_.resize(ProblemShape{.n_dq = n, .n_slack = 0, .m_linear = m, .m_nonlinear = 0});
+  prox_g_ = VectorX::Zero(n);
   xk_ = VectorX::Zero(n);
   xnext_ = VectorX::Zero(n);
   hd_ = VectorX::Zero(n);
@@ -219,14 +219,15 @@ bool DualActiveSet::analyse(const Problem& p) noexcept {
   for (int j = 0; j < n_; ++j) {
     int row = -1;
     bool separable;
+    const double hjj = H(j, j) + h_shift_;
     if (trusted) {
-      separable = j >= n_dq && H(j, j) > 0.0;
+      separable = j >= n_dq && hjj > 0.0;
       if (separable) row = p.slacks[static_cast<std::size_t>(j - n_dq)].row;
     } else {
       // A dense column usually has an off-diagonal entry near its top: test the first one
       // before the whole column.
       const double* hc = H.data() + static_cast<Eigen::Index>(j) * n_;
-      separable = opt_.exploit_structure && H(j, j) > 0.0 && (j == 0 || hc[0] == 0.0) &&
+      separable = opt_.exploit_structure && hjj > 0.0 && (j == 0 || hc[0] == 0.0) &&
                   all_zero_except(hc, n_, j);
       if (separable) {
         const double* ac = A.data() + static_cast<Eigen::Index>(j) * m_;
@@ -244,8 +245,8 @@ bool DualActiveSet::analyse(const Problem& p) noexcept {
     if (separable) {
       dense_pos_[j] = -1;
       sep_row_[j] = row;
-      sep_h_[j] = H(j, j);
-      sep_sqrt_[j] = std::sqrt(H(j, j));
+      sep_h_[j] = hjj;
+      sep_sqrt_[j] = std::sqrt(hjj);
       sep_list_[n_sep_++] = j;
       if (row >= 0) {
         sep_next_[j] = row_sep_first_[row];
@@ -351,6 +352,7 @@ DualActiveSet::Factor DualActiveSet::factorise(const Problem& p) noexcept {
     for (int c = 0; c < nd_; ++c)
       for (int r = c; r < nd_; ++r) Ld(r, c) = p.H(dense_idx_[r], dense_idx_[c]);
   }
+  if (h_shift_ != 0.0) Ld.diagonal().array() += h_shift_;
   double hmax = Ld.diagonal().cwiseAbs().maxCoeff();
   failed_pivot_ = -1;
   if (nd_ <= kSmallCholesky) {
@@ -363,6 +365,7 @@ DualActiveSet::Factor DualActiveSet::factorise(const Problem& p) noexcept {
       // Failure path only: the left-looking factorisation of a fresh copy finds which pivot.
       for (int c = 0; c < nd_; ++c)
         for (int r = c; r < nd_; ++r) Ld(r, c) = p.H(dense_idx_[r], dense_idx_[c]);
+      if (h_shift_ != 0.0) Ld.diagonal().array() += h_shift_;
       failed_pivot_ = small_cholesky(Ld, failed_value_);
       return Factor::not_positive;
     }
@@ -377,8 +380,8 @@ DualActiveSet::Factor DualActiveSet::factorise(const Problem& p) noexcept {
   return Factor::ok;
 }
 
-void DualActiveSet::load_gradient(const Problem& p) noexcept {
-  for (int i = 0; i < nd_; ++i) gd_[i] = p.g[dense_idx_[i]];
+void DualActiveSet::load_gradient(const VectorX& g) noexcept {
+  for (int i = 0; i < nd_; ++i) gd_[i] = g[dense_idx_[i]];
 }
 
 void DualActiveSet::clear_working_set() noexcept {
@@ -388,7 +391,7 @@ void DualActiveSet::clear_working_set() noexcept {
   neff_ = nd_;
 }
 
-void DualActiveSet::cold_start(const Problem& p) noexcept {
+void DualActiveSet::cold_start(const VectorX& g) noexcept {
   clear_working_set();
   x_peak_ = 0.0;
   if (nd_ > 0) {
@@ -439,7 +442,7 @@ void DualActiveSet::cold_start(const Problem& p) noexcept {
   for (int w = 0; w < nd_; ++w) wvar_[w] = dense_idx_[w];
   for (int s = 0; s < n_sep_; ++s) {
     const int j = sep_list_[s];
-    x_[j] = -p.g[j] / sep_h_[j];
+    x_[j] = -g[j] / sep_h_[j];
   }
 }
 
@@ -965,14 +968,13 @@ bool DualActiveSet::warm_admissible(int id) const noexcept {
 // the optimum (strict convexity makes it unique): no working-set update, no J = L^-T, no
 // rotations. Otherwise (the active set changed, or W is linearly dependent) the state is left
 // for cold_start() and false returned.
-bool DualActiveSet::hot_start(const Problem& p) noexcept {
-  return hot_start_build(p) && hot_start_solve(p);
+bool DualActiveSet::hot_start(const VectorX& g) noexcept {
+  return hot_start_build() && hot_start_solve(g);
 }
 
 // The working set, V and the Cholesky factor of G = V'V of the hot start. They depend on the
 // factorisation and the constraints only, not on g: the proximal path re-solves with them.
-bool DualActiveSet::hot_start_build(const Problem& p) noexcept {
-  (void)p;
+bool DualActiveSet::hot_start_build() noexcept {
   clear_working_set();
   for (int w = 0; w < nd_; ++w) wvar_[w] = dense_idx_[w];
   // The working set: equalities first (as the cold path adds them), then W, deduplicated and
@@ -1044,12 +1046,12 @@ bool DualActiveSet::hot_start_build(const Problem& p) noexcept {
 }
 
 // Multipliers and point of the hot start from hot_start_build()'s V and G, for the current g.
-bool DualActiveSet::hot_start_solve(const Problem& p) noexcept {
+bool DualActiveSet::hot_start_solve(const VectorX& g) noexcept {
   auto G = R_.topLeftCorner(q_, q_);
   // y = Leff^-1 g over the working coordinates (in z_), then u = G^-1 (b + V'y).
   auto y = z_.head(neff_);
   for (int i = 0; i < nd_; ++i) y[i] = gd_[i];
-  for (int w = nd_; w < neff_; ++w) y[w] = p.g[wvar_[w]];
+  for (int w = nd_; w < neff_; ++w) y[w] = g[wvar_[w]];
   for (int c = 0; c < nd_; ++c) {
     const double yc = y[c] *= inv_diag_[c];
     if (yc != 0.0)
@@ -1087,7 +1089,7 @@ bool DualActiveSet::hot_start_solve(const Problem& p) noexcept {
   if (nd_ > 0) xd_.head(nd_) = w.head(nd_);
   for (int s = 0; s < n_sep_; ++s) {
     const int j = sep_list_[s];
-    x_[j] = -p.g[j] / sep_h_[j];
+    x_[j] = -g[j] / sep_h_[j];
   }
   for (int i = nd_; i < neff_; ++i) x_[wvar_[i]] = w[i] / sep_sqrt_[wvar_[i]];
   // The hot start's point is held to the tolerance on its own size, with no rounding floor: a
@@ -1227,27 +1229,27 @@ bool DualActiveSet::restore_dual_feasibility(int q_eq) noexcept {
   return true;
 }
 
-DualActiveSet::Outcome DualActiveSet::active_set(const Problem& p, bool warm) noexcept {
+DualActiveSet::Outcome DualActiveSet::active_set(const VectorX& g, bool warm) noexcept {
   hot_used_ = false;
   warm_used_ = false;
   if (warm && warm_count_ > 0) {
     // V and chol(G) of the previous hot start stay valid while the factorisation and the
     // working set are unchanged (the proximal path changes g only).
-    const bool settled = hot_valid_ ? hot_start_solve(p) : hot_start(p);
+    const bool settled = hot_valid_ ? hot_start_solve(g) : hot_start(g);
     if (settled) {
       hot_used_ = warm_used_ = hot_valid_ = true;
       return Outcome::ok;  // the active set (warm_ids_) is unchanged
     }
   }
   hot_valid_ = false;
-  cold_start(p);
+  cold_start(g);
 
   Outcome outcome = add_equalities();
   if (outcome == Outcome::ok && warm && warm_count_ > 0) {
     if (add_warm_set()) {
       warm_used_ = true;
     } else {
-      cold_start(p);
+      cold_start(g);
       outcome = add_equalities();
     }
   }
@@ -1258,7 +1260,7 @@ DualActiveSet::Outcome DualActiveSet::active_set(const Problem& p, bool warm) no
     // working set can reach "infeasible" where the cold path finds the point (the regression
     // input warm_infeasible_at_a_one_point_feasible_set). Failure path only.
     warm_used_ = false;
-    cold_start(p);
+    cold_start(g);
     outcome = add_equalities();
     if (outcome == Outcome::ok) outcome = iterate();
   }
@@ -1341,7 +1343,7 @@ double DualActiveSet::line_step(const Problem& p, const Eigen::Ref<const VectorX
 // du = R^-1 J1' dg, the directions compute_directions() forms for a normal, here for dg (in
 // working coordinates). Then multipliers that turned negative are dropped and the method goes
 // on adding violated constraints: O(n^2) for an unchanged set instead of re-adding all of it.
-DualActiveSet::Outcome DualActiveSet::continue_proximal(const Problem& p) noexcept {
+DualActiveSet::Outcome DualActiveSet::continue_proximal(const VectorX& g) noexcept {
   auto v = ak_.head(neff_);
   for (int i = 0; i < nd_; ++i) v[i] = dg_[dense_idx_[i]];
   for (int w = nd_; w < neff_; ++w) v[w] = dg_[wvar_[w]];
@@ -1366,7 +1368,7 @@ DualActiveSet::Outcome DualActiveSet::continue_proximal(const Problem& p) noexce
   // Separable variables outside the working space sit at their own minimisers -g_j / h_j.
   for (int s = 0; s < n_sep_; ++s) {
     const int j = sep_list_[s];
-    if (wmap_[j] < 0) x_[j] = -p.g[j] / sep_h_[j];
+    if (wmap_[j] < 0) x_[j] = -g[j] / sep_h_[j];
   }
   if (!xd_.head(nd_).allFinite()) return Outcome::numerical_error;
   x_peak_ = std::max(x_peak_, x_norm());
@@ -1396,23 +1398,27 @@ SolveInfo DualActiveSet::solve_proximal(const Problem& p, Eigen::Ref<VectorX> x,
     info.reason = reason;
     info.iterations = total_iterations;
     problem_ = nullptr;
+    h_shift_ = 0.0;
     return info;
   };
   const double hmax = n_ > 0 ? p.H.diagonal().cwiseAbs().maxCoeff() : 0.0;
   prox_eps_ = kProximalWeight * (hmax > 0.0 ? hmax : 1.0);
-  prox_.H = p.H;
-  prox_.H.diagonal().array() += prox_eps_;
-  prox_.A = p.A;
-  prox_.lbA = p.lbA;
-  prox_.ubA = p.ubA;
-  prox_.lb = p.lb;
-  prox_.ub = p.ub;
-  problem_ = &prox_;
+  h_shift_ = prox_eps_;
   clear_working_set();
-  // The same constraints as p, which analyse() has accepted already.
-  analyse(prox_);
+  // The shift changes the split into dense and separable variables only where a diagonal
+  // entry was not positive; otherwise only the separable curvatures move. The constraints are
+  // p's, which analyse() has accepted already.
+  if ((p.H.diagonal().array() <= 0.0).any()) {
+    analyse(p);
+  } else {
+    for (int s = 0; s < n_sep_; ++s) {
+      const int j = sep_list_[s];
+      sep_h_[j] = p.H(j, j) + h_shift_;
+      sep_sqrt_[j] = std::sqrt(sep_h_[j]);
+    }
+  }
   neff_ = nd_;
-  if (factorise(prox_) != Factor::ok) {
+  if (factorise(p) != Factor::ok) {
     warm_count_ = 0;
     // Which pivot and how far below zero, in the solver's own buffer (no allocation).
     const int variable = failed_pivot_ >= 0 ? dense_idx_[failed_pivot_] : -1;
@@ -1431,18 +1437,18 @@ SolveInfo DualActiveSet::solve_proximal(const Problem& p, Eigen::Ref<VectorX> x,
   double last_step = std::numeric_limits<double>::infinity();
   for (prox_iterations_ = 1;; ++prox_iterations_) {
     // dg = the change of the proximal gradient g - eps x_k since the last iteration.
-    dg_ = prox_.g;
-    prox_.g = p.g - prox_eps_ * xk_;
-    dg_ = prox_.g - dg_;
-    load_gradient(prox_);
+    dg_ = prox_g_;
+    prox_g_ = p.g - prox_eps_ * xk_;
+    dg_ = prox_g_ - dg_;
+    load_gradient(prox_g_);
     iterations_ = 0;
     Outcome outcome = Outcome::numerical_error;
     if (gi_state) {
-      outcome = continue_proximal(prox_);
+      outcome = continue_proximal(prox_g_);
       hot_used_ = false;
       warm_used_ = true;
     }
-    if (outcome != Outcome::ok) outcome = active_set(prox_, warm);
+    if (outcome != Outcome::ok) outcome = active_set(prox_g_, warm);
     // J_, R_ and the working set hold the Goldfarb-Idnani state unless the hot start settled
     // the iteration (it leaves V and chol(G) there).
     gi_state = outcome == Outcome::ok && !hot_used_;
@@ -1518,6 +1524,7 @@ SolveInfo DualActiveSet::solve_proximal(const Problem& p, Eigen::Ref<VectorX> x,
 SolveInfo DualActiveSet::solve(const Problem& p, Eigen::Ref<VectorX> x) noexcept {
   SolveInfo info;
   problem_ = &p;
+  h_shift_ = 0.0;
   iterations_ = 0;
   warm_used_ = false;
   hot_used_ = false;
@@ -1544,8 +1551,8 @@ SolveInfo DualActiveSet::solve(const Problem& p, Eigen::Ref<VectorX> x) noexcept
   // A pivot that is not positive or at the rounding level of H: semidefinite (or not convex,
   // which the proximal path's factorisation of H + eps I tells apart).
   if (factorise(p) != Factor::ok) return solve_proximal(p, x, info);
-  load_gradient(p);
-  const Outcome outcome = active_set(p, opt_.warm_start);
+  load_gradient(p.g);
+  const Outcome outcome = active_set(p.g, opt_.warm_start);
 
   scatter_x(x);
   switch (outcome) {

@@ -141,11 +141,11 @@ class DualActiveSet {
   // Problem set-up for this call.
   bool analyse(const Problem& p) noexcept;
   Factor factorise(const Problem& p) noexcept;
-  void load_gradient(const Problem& p) noexcept;
-  void cold_start(const Problem& p) noexcept;
-  bool hot_start(const Problem& p) noexcept;
-  bool hot_start_build(const Problem& p) noexcept;
-  bool hot_start_solve(const Problem& p) noexcept;
+  void load_gradient(const VectorX& g) noexcept;
+  void cold_start(const VectorX& g) noexcept;
+  bool hot_start(const VectorX& g) noexcept;
+  bool hot_start_build() noexcept;
+  bool hot_start_solve(const VectorX& g) noexcept;
   /// Adds every equality row and fixed bound to the working set (the start of a cold path).
   Outcome add_equalities() noexcept;
   /// Adds the previous solve's inequalities admissible at the current point (after
@@ -157,8 +157,8 @@ class DualActiveSet {
   /// until the working set is dual feasible, moving x to the minimiser on the smaller set.
   bool restore_dual_feasibility(int q_eq) noexcept;
   /// The next proximal iteration from the last one's working set (only g has changed).
-  Outcome continue_proximal(const Problem& p) noexcept;
-  Outcome active_set(const Problem& p, bool warm) noexcept;
+  Outcome continue_proximal(const VectorX& g) noexcept;
+  Outcome active_set(const VectorX& g, bool warm) noexcept;
   void keep_active_set() noexcept;
   SolveInfo solve_proximal(const Problem& p, Eigen::Ref<VectorX> x, SolveInfo info) noexcept;
   double line_step(const Problem& p, const Eigen::Ref<const VectorX>& d,
@@ -252,13 +252,15 @@ class DualActiveSet {
   bool implicit_ = false;       // J_ holds Q and L^-T is applied on the fly
   bool inverse_ready_ = false;  // scratch_ holds L^-T for this solve
 
-  // Proximal path (semidefinite H): prox_ holds min 0.5 x'(H + eps I)x + (g - eps x_k)'x
-  // over the same constraints, sized by configure().
-  Problem prox_;
-  VectorX xk_;     // n: the proximal centre x_k
-  VectorX xnext_;  // n: the outer iterate x_k+1
-  VectorX hd_;     // n: H (x_k+1 - x_k), the curvature of the step
-  VectorX dg_;     // n: the change of the proximal gradient g - eps x_k between iterations
+  // Proximal path (semidefinite H): the subproblem min 0.5 x'(H + eps I)x + (g - eps x_k)'x
+  // over the same constraints is the problem itself with h_shift_ = eps (analyse() and
+  // factorise() add it to H's diagonal) and the gradient prox_g_.
+  double h_shift_ = 0.0;
+  VectorX prox_g_;  // n: g - eps x_k
+  VectorX xk_;      // n: the proximal centre x_k
+  VectorX xnext_;   // n: the outer iterate x_k+1
+  VectorX hd_;      // n: H (x_k+1 - x_k), the curvature of the step
+  VectorX dg_;      // n: the change of the proximal gradient g - eps x_k between iterations
   double prox_eps_ = 0.0;
   int failed_pivot_ = -1;      // dense position of the Cholesky pivot that was not positive
   double failed_value_ = 0.0;  // its value (the Schur complement before the square root)
