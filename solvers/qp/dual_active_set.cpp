@@ -1385,11 +1385,11 @@ DualActiveSet::Outcome DualActiveSet::continue_proximal(const VectorX& g) noexce
 // continuing from the previous iteration's working set (continue_proximal()), or by the hot
 // start's V and G when that settled the previous one. The KKT conditions of the subproblem are
 // those of the original problem with the stationarity residual eps (x_k+1 - x_k), so x_k+1 = x_k is
-// exactly optimal; the iteration stops when that residual is below 1e-2 tolerance (|g| + max H_ii
-// |x|), or below 1e-10 of it and no longer halving (rounding, or curvature far below eps). It
-// starts from x_0 = 0, so the answer does not depend on the caller's guess: among the solutions of
-// an equality-constrained problem it is the one of least norm (the component of x in null(H) and
-// null(A) never moves from 0).
+// exactly optimal; the iteration stops when that residual is below tolerance (|g| + max H_ii |x|),
+// the relative level to which the constraints hold, or below 1e-10 of it and no longer halving
+// (rounding, or curvature far below eps). It starts from x_0 = 0, so the answer does not depend on
+// the caller's guess: among the solutions of an equality-constrained problem it is the one of least
+// norm (the component of x in null(H) and null(A) never moves from 0).
 SolveInfo DualActiveSet::solve_proximal(const Problem& p, Eigen::Ref<VectorX> x,
                                         SolveInfo info) noexcept {
   int total_iterations = 0;
@@ -1480,14 +1480,14 @@ SolveInfo DualActiveSet::solve_proximal(const Problem& p, Eigen::Ref<VectorX> x,
       warm_count_ = 0;
       return finish(SolverStatus::numerical_error, kReasonNonFinite);
     }
-    // Converged: the residual eps |d| is below 1e-2 tolerance of the gradient's scale, or
+    // Converged: the residual eps |d| is below tolerance of the gradient's scale, or
     // below kProximalStationarity of it and no longer halving: the rounding floor, or a
     // curvature lambda far below eps (rate eps / (eps + lambda)), where the objective still to
     // gain along d, about residual^2 / (2 lambda), is negligible for any lambda above the
     // zero-curvature level (along a direction of zero curvature the next centre jumps, see
     // below).
     const double residual = prox_eps_ * step, scale = gmax + hmax * xmax;
-    if (residual <= 1e-2 * opt_.tolerance * scale ||
+    if (residual <= opt_.tolerance * scale ||
         (residual <= kProximalStationarity * scale && step > 0.5 * last_step)) {
       break;
     }

@@ -233,7 +233,9 @@ TEST(DualActiveSet, ProximalIterationsOnlyForASemidefiniteHessian) {
 // H = [1 1; 1 1] (rank 1), g = -(2, 2): every x with x_0 + x_1 = 2 is optimal. The answer is
 // the one of least norm, (1, 1), whatever the guess, to the rounding of a solve with H + eps I
 // (condition 2e6: 1e-9 along the null direction); with the bound x_0 <= 0.25 it is optimal
-// (x_0 + x_1 = 2, x_0 <= 0.25).
+// (x_0 + x_1 = 2, x_0 <= 0.25). Along the range of H the error is that of the stopping rule: the
+// stationarity residual H e it leaves is at most tolerance (|g| + max H_ii |x|) = 1e-12 * 3, so
+// |x_0 + x_1 - 2| <= 3e-12.
 TEST(DualActiveSet, SemidefiniteHessianGivesTheLeastNormSolution) {
   Problem p;
   p.resize(ProblemShape{.n_dq = 2, .n_slack = 0, .m_linear = 0, .m_nonlinear = 0});
@@ -249,7 +251,7 @@ TEST(DualActiveSet, SemidefiniteHessianGivesTheLeastNormSolution) {
       VectorX x = guess;
       const SolveInfo info = s.solve(p, x);
       ASSERT_EQ(info.status, SolverStatus::optimal);
-      EXPECT_NEAR(x[0] + x[1], 2.0, 1e-14);
+      EXPECT_NEAR(x[0] + x[1], 2.0, 3e-12);
       EXPECT_NEAR(x[0] - x[1], 0.0, 1e-9);
       EXPECT_NEAR(info.kkt_residual, 0.0, 1e-12);
       EXPECT_GT(s.last_proximal_iterations(), 0);
@@ -257,7 +259,7 @@ TEST(DualActiveSet, SemidefiniteHessianGivesTheLeastNormSolution) {
     p.ub[0] = 0.25;
     VectorX x = VectorX::Zero(2);
     ASSERT_EQ(s.solve(p, x).status, SolverStatus::optimal);
-    EXPECT_NEAR(x[0] + x[1], 2.0, 1e-14);
+    EXPECT_NEAR(x[0] + x[1], 2.0, 3e-12);
     EXPECT_LE(x[0], 0.25 + 1e-15);
   }
 }
