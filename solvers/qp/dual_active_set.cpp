@@ -112,6 +112,23 @@ constexpr int kSmallInverse = 24;
 // out-of-line (vectorised) dot costs more than the arithmetic below it.
 constexpr int kInlineDot = 8;
 
+// y.head(n) = H.topLeftCorner(n, n) x.head(n), inlined up to kInlineDot (Eigen's out-of-line
+// matrix-vector product costs more than the arithmetic below it). H is column-major, contiguous.
+void multiply_leading(const MatrixX& H, int n, const Eigen::Ref<const VectorX>& x,
+                      Eigen::Ref<VectorX> y) noexcept {
+  if (n > kInlineDot) {
+    y.head(n).noalias() = H.topLeftCorner(n, n) * x.head(n);
+    return;
+  }
+  double* __restrict yd = y.data();
+  for (int r = 0; r < n; ++r) yd[r] = 0.0;
+  for (int c = 0; c < n; ++c) {
+    const double* __restrict hc = &H(0, c);
+    const double xc = x[c];
+    for (int r = 0; r < n; ++r) yd[r] += hc[r] * xc;
+  }
+}
+
 // In-place lower Cholesky factor of the lower triangle of A (left-looking, column by column).
 // Returns -1, or the first column whose pivot is not positive (its value in `pivot_value`).
 int small_cholesky(Eigen::Ref<MatrixX> A, double& pivot_value) noexcept {
@@ -1151,10 +1168,10 @@ void DualActiveSet::scatter_x(Eigen::Ref<VectorX> x) const noexcept {
 double DualActiveSet::stationarity(const Problem& p, const Eigen::Ref<const VectorX>& x) noexcept {
   auto grad = grad_.head(n_);
   if (dense_prefix_ && prox_eps_ == 0.0) {
-    if (nd_ > 0) grad.head(nd_).noalias() = p.H.topLeftCorner(nd_, nd_) * x.head(nd_);
+    multiply_leading(p.H, nd_, x, grad);
     for (int s = 0; s < n_sep_; ++s) grad[sep_list_[s]] = sep_h_[sep_list_[s]] * x[sep_list_[s]];
   } else {
-    grad.noalias() = p.H * x;
+    multiply_leading(p.H, n_, x, grad);
   }
   grad += p.g;
   for (int i = 0; i < q_; ++i) {
@@ -1473,7 +1490,7 @@ SolveInfo DualActiveSet::solve_proximal(const Problem& p, Eigen::Ref<VectorX> x,
     scatter_x(xnext_);
     // xk_ becomes the step d = x_k+1 - x_k, hd_ its curvature H d.
     xk_ = xnext_ - xk_;
-    hd_.noalias() = p.H * xk_;
+    multiply_leading(p.H, n_, xk_, hd_);
     const double step = xk_.lpNorm<Eigen::Infinity>();
     const double xmax = xnext_.lpNorm<Eigen::Infinity>();
     if (!std::isfinite(step) || !std::isfinite(xmax)) {
