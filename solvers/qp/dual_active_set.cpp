@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <limits>
+#include <type_traits>
 
 #include <Eigen/Cholesky>
 
@@ -74,9 +75,10 @@ void invert_lower(const Eigen::Ref<const MatrixX>& L, Eigen::Ref<MatrixX> X, Eig
 // dependency chain is the n steps of k (a column-by-column substitution chains n^2 / 2 dot
 // products). `inv` holds 1 / L(i, i); n^3/6 multiply-adds. Used below invert_lower()'s
 // recursive size.
+template <int N>
 void inverse_transpose_lower(const Eigen::Ref<const MatrixX>& L, Eigen::Ref<MatrixX> J,
                              const double* inv) noexcept {
-  const Eigen::Index n = L.rows();
+  const Eigen::Index n = N > 0 ? N : L.rows();
   for (Eigen::Index c = 0; c < n; ++c) {
     double* j = &J(0, c);
     for (Eigen::Index r = 0; r < n; ++r) j[r] = 0.0;
@@ -108,31 +110,102 @@ constexpr int kSmallCholesky = 24;
 // Below this size J = L^-T is formed by back substitution (inverse_transpose_lower()), above it
 // by invert_lower()'s recursive blocks.
 constexpr int kSmallInverse = 24;
-// Up to this many dense variables the products J'n are inlined dot products: Eigen's
-// out-of-line (vectorised) dot costs more than the arithmetic below it.
+// Up to this many dense variables the products J'n and H x are inlined loops (Eigen's
+// out-of-line vectorised dot and matrix-vector product cost more than the arithmetic below it),
+// and the small kernels are instantiated for each size (with_dense_size()).
 constexpr int kInlineDot = 8;
 
-// y.head(n) = H.topLeftCorner(n, n) x.head(n), inlined up to kInlineDot (Eigen's out-of-line
-// matrix-vector product costs more than the arithmetic below it). H is column-major, contiguous.
+// Calls kernel(std::integral_constant<int, N>()) with N = n for 1 <= n <= kInlineDot, else with
+// N = 0: a kernel templated on N reads its size as the constant N when N > 0, so its loops of
+// 2-8 trips are unrolled at compile time (with run-time trip counts the loop control and the
+// vectorised loops' entry and exit code cost as much as the arithmetic).
+template <class Kernel>
+decltype(auto) with_dense_size(int n, Kernel&& kernel) {
+  switch (n) {
+    case 1:
+      return kernel(std::integral_constant<int, 1>());
+    case 2:
+      return kernel(std::integral_constant<int, 2>());
+    case 3:
+      return kernel(std::integral_constant<int, 3>());
+    case 4:
+      return kernel(std::integral_constant<int, 4>());
+    case 5:
+      return kernel(std::integral_constant<int, 5>());
+    case 6:
+      return kernel(std::integral_constant<int, 6>());
+    case 7:
+      return kernel(std::integral_constant<int, 7>());
+    case 8:
+      return kernel(std::integral_constant<int, 8>());
+    default:
+      return kernel(std::integral_constant<int, 0>());
+  }
+}
+static_assert(kInlineDot == 8, "with_dense_size() has a case for each size up to kInlineDot");
+
+// y.head(n) = H.topLeftCorner(n, n) x.head(n) (H column-major, contiguous), inlined up to
+// kInlineDot.
 void multiply_leading(const MatrixX& H, int n, const Eigen::Ref<const VectorX>& x,
                       Eigen::Ref<VectorX> y) noexcept {
   if (n > kInlineDot) {
     y.head(n).noalias() = H.topLeftCorner(n, n) * x.head(n);
     return;
   }
-  double* __restrict yd = y.data();
-  for (int r = 0; r < n; ++r) yd[r] = 0.0;
-  for (int c = 0; c < n; ++c) {
-    const double* __restrict hc = &H(0, c);
-    const double xc = x[c];
-    for (int r = 0; r < n; ++r) yd[r] += hc[r] * xc;
+  with_dense_size(n, [&](auto N) {
+    const int size = N() > 0 ? N() : n;
+    double* __restrict yd = y.data();
+    for (int r = 0; r < size; ++r) yd[r] = 0.0;
+    for (int c = 0; c < size; ++c) {
+      const double* __restrict hc = &H(0, c);
+      const double xc = x[c];
+      for (int r = 0; r < size; ++r) yd[r] += hc[r] * xc;
+    }
+  });
+}
+
+// d[c] = J(0:n, c)' a for c < cols (J column-major with leading dimension ld): J'n over the
+// dense rows.
+template <int N>
+void dense_dots(const double* J, Eigen::Index ld, const double* a, int n, int cols,
+                double* d) noexcept {
+  const int size = N > 0 ? N : n;
+  for (int c = 0; c < cols; ++c) {
+    const double* jc = J + c * ld;
+    double v = 0.0;
+    for (int i = 0; i < size; ++i) v += jc[i] * a[i];
+    d[c] = v;
+  }
+}
+
+// J(0:n, 0:n) = S(0:n, 0:n) (J = L^-T, upper triangular) and the unconstrained minimiser
+// x = -H^-1 g = -J J' g, with d = J' g. Loops over J's contiguous columns: Eigen's out-of-line
+// triangular products cost more than the arithmetic at these sizes.
+template <int N>
+void start_from_inverse(const MatrixX& S, MatrixX& J, const double* g, int n, double* d,
+                        double* x) noexcept {
+  const int size = N > 0 ? N : n;
+  for (int c = 0; c < size; ++c) {
+    const double* sc = &S(0, c);
+    double* jc = &J(0, c);
+    double v = 0.0;
+    for (int r = 0; r < size; ++r) jc[r] = sc[r];
+    for (int r = 0; r <= c; ++r) v += jc[r] * g[r];
+    d[c] = v;
+  }
+  for (int r = 0; r < size; ++r) x[r] = 0.0;
+  for (int c = 0; c < size; ++c) {
+    const double* jc = &J(0, c);
+    const double dc = d[c];
+    for (int r = 0; r <= c; ++r) x[r] -= jc[r] * dc;
   }
 }
 
 // In-place lower Cholesky factor of the lower triangle of A (left-looking, column by column).
 // Returns -1, or the first column whose pivot is not positive (its value in `pivot_value`).
+template <int N>
 int small_cholesky(Eigen::Ref<MatrixX> A, double& pivot_value) noexcept {
-  const Eigen::Index n = A.rows();
+  const Eigen::Index n = N > 0 ? N : A.rows();
   for (Eigen::Index c = 0; c < n; ++c) {
     double* col = &A(0, c);
     for (Eigen::Index k = 0; k < c; ++k) {
@@ -373,7 +446,8 @@ DualActiveSet::Factor DualActiveSet::factorise(const Problem& p) noexcept {
   double hmax = Ld.diagonal().cwiseAbs().maxCoeff();
   failed_pivot_ = -1;
   if (nd_ <= kSmallCholesky) {
-    failed_pivot_ = small_cholesky(Ld, failed_value_);
+    failed_pivot_ =
+        with_dense_size(nd_, [&](auto N) { return small_cholesky<N()>(Ld, failed_value_); });
     if (failed_pivot_ >= 0) return Factor::not_positive;
   } else {
     Eigen::Ref<MatrixX> Lr(Ld);
@@ -383,7 +457,7 @@ DualActiveSet::Factor DualActiveSet::factorise(const Problem& p) noexcept {
       for (int c = 0; c < nd_; ++c)
         for (int r = c; r < nd_; ++r) Ld(r, c) = p.H(dense_idx_[r], dense_idx_[c]);
       if (h_shift_ != 0.0) Ld.diagonal().array() += h_shift_;
-      failed_pivot_ = small_cholesky(Ld, failed_value_);
+      failed_pivot_ = small_cholesky<0>(Ld, failed_value_);
       return Factor::not_positive;
     }
   }
@@ -412,7 +486,6 @@ void DualActiveSet::cold_start(const VectorX& g) noexcept {
   clear_working_set();
   x_peak_ = 0.0;
   if (nd_ > 0) {
-    auto Jd = J_.topLeftCorner(nd_, nd_);
     const auto L = L_.topLeftCorner(nd_, nd_).triangularView<Eigen::Lower>();
     if (implicit_) {
       // J = T Q with T = L^-T applied by triangular solves; of Q only the active columns Q1
@@ -426,8 +499,10 @@ void DualActiveSet::cold_start(const VectorX& g) noexcept {
       // repeated cold start, or the next proximal iteration, copies it contiguously).
       if (!inverse_ready_) {
         if (nd_ <= kSmallInverse) {
-          inverse_transpose_lower(L_.topLeftCorner(nd_, nd_), scratch_.topLeftCorner(nd_, nd_),
-                                  inv_diag_.data());
+          with_dense_size(nd_, [&](auto N) {
+            inverse_transpose_lower<N()>(L_.topLeftCorner(nd_, nd_),
+                                         scratch_.topLeftCorner(nd_, nd_), inv_diag_.data());
+          });
         } else {
           invert_lower(L_.topLeftCorner(nd_, nd_), R_.topLeftCorner(nd_, nd_),
                        J_.topLeftCorner(nd_, nd_), inv_diag_.data());
@@ -435,25 +510,9 @@ void DualActiveSet::cold_start(const VectorX& g) noexcept {
         }
         inverse_ready_ = true;
       }
-      Jd = scratch_.topLeftCorner(nd_, nd_);
-      // Unconstrained minimiser: x = -H^-1 g = -J J' g, J upper triangular. Inlined over J's
-      // contiguous columns: Eigen's out-of-line triangular products cost more than the
-      // arithmetic at these sizes.
-      double* d = d_.data();
-      double* xd = xd_.data();
-      const double* g = gd_.data();
-      for (int c = 0; c < nd_; ++c) {
-        const double* jc = &J_(0, c);
-        double v = 0.0;
-        for (int r = 0; r <= c; ++r) v += jc[r] * g[r];
-        d[c] = v;
-      }
-      for (int r = 0; r < nd_; ++r) xd[r] = 0.0;
-      for (int c = 0; c < nd_; ++c) {
-        const double* jc = &J_(0, c);
-        const double dc = d[c];
-        for (int r = 0; r <= c; ++r) xd[r] -= jc[r] * dc;
-      }
+      with_dense_size(nd_, [&](auto N) {
+        start_from_inverse<N()>(scratch_, J_, gd_.data(), nd_, d_.data(), xd_.data());
+      });
     }
   }
   for (int w = 0; w < nd_; ++w) wvar_[w] = dense_idx_[w];
@@ -536,13 +595,9 @@ void DualActiveSet::compute_directions(int id) noexcept {
       const double sk = row_scale_[k];
       for (int i = 0; i < nd_; ++i) ak_[i] = dense_a(k, i) * sk;
       if (nd_ <= kInlineDot) {
-        const double* a = ak_.data();
-        for (int c = 0; c < neff_; ++c) {
-          const double* jc = &J_(0, c);
-          double v = 0.0;
-          for (int i = 0; i < nd_; ++i) v += jc[i] * a[i];
-          d[c] = v;
-        }
+        with_dense_size(nd_, [&](auto N) {
+          dense_dots<N()>(J_.data(), J_.outerStride(), ak_.data(), nd_, neff_, d.data());
+        });
       } else {
         for (int c = 0; c < neff_; ++c) d[c] = J_.col(c).head(nd_).dot(ak_.head(nd_));
       }
