@@ -178,6 +178,36 @@ void dense_dots(const double* J, Eigen::Index ld, const double* a, int n, int co
   }
 }
 
+// The lower triangle of D(0:n, 0:n) = S(0:n, 0:n) + shift I (the factorisations read no
+// other entry); returns the largest |D_ii|.
+template <int N>
+double copy_lower(const MatrixX& S, double shift, int n, MatrixX& D) noexcept {
+  const int size = N > 0 ? N : n;
+  double dmax = 0.0;
+  for (int c = 0; c < size; ++c) {
+    const double* sc = &S(0, c);
+    double* dc = &D(0, c);
+    for (int r = c; r < size; ++r) dc[r] = sc[r];
+    dc[c] += shift;
+    dmax = std::max(dmax, std::abs(dc[c]));
+  }
+  return dmax;
+}
+
+// z = sum over first <= c < n of J(0:n, c) d[c] (J square, column-major with leading dimension
+// ld): z = J2 d2 over the inactive columns.
+template <int N>
+void combine_columns(const double* J, Eigen::Index ld, const double* d, int first, int n,
+                     double* z) noexcept {
+  const int size = N > 0 ? N : n;
+  for (int r = 0; r < size; ++r) z[r] = 0.0;
+  for (int c = first; c < size; ++c) {
+    const double* jc = J + c * ld;
+    const double dc = d[c];
+    for (int r = 0; r < size; ++r) z[r] += jc[r] * dc;
+  }
+}
+
 // J(0:n, 0:n) = S(0:n, 0:n) (J = L^-T, upper triangular) and the unconstrained minimiser
 // x = -H^-1 g = -J J' g, with d = J' g. Loops over J's contiguous columns: Eigen's out-of-line
 // triangular products cost more than the arithmetic at these sizes.
@@ -436,14 +466,15 @@ DualActiveSet::Factor DualActiveSet::factorise(const Problem& p) noexcept {
   jscale_ = 0.0;
   if (nd_ == 0) return Factor::ok;
   auto Ld = L_.topLeftCorner(nd_, nd_);
+  double hmax;  // max |H_ii + h_shift_| over the dense block
   if (dense_prefix_) {
-    Ld = p.H.topLeftCorner(nd_, nd_);
+    hmax = with_dense_size(nd_, [&](auto N) { return copy_lower<N()>(p.H, h_shift_, nd_, L_); });
   } else {
     for (int c = 0; c < nd_; ++c)
       for (int r = c; r < nd_; ++r) Ld(r, c) = p.H(dense_idx_[r], dense_idx_[c]);
+    if (h_shift_ != 0.0) Ld.diagonal().array() += h_shift_;
+    hmax = Ld.diagonal().cwiseAbs().maxCoeff();
   }
-  if (h_shift_ != 0.0) Ld.diagonal().array() += h_shift_;
-  double hmax = Ld.diagonal().cwiseAbs().maxCoeff();
   failed_pivot_ = -1;
   if (nd_ <= kSmallCholesky) {
     failed_pivot_ =
@@ -628,7 +659,11 @@ void DualActiveSet::compute_directions(int id) noexcept {
     // H, e.g. a joint that moves no task and has only the regularisation), not to |d|: a d2 at
     // that noise level is no direction, and stepping along it produced a zero or negative z'n.
     dependent_ = !(d2 > kDependence * std::max(dn, jscale_));
-    if (nfree > 0) {
+    if (nfree > 0 && neff_ <= kInlineDot) {
+      with_dense_size(neff_, [&](auto N) {
+        combine_columns<N()>(J_.data(), J_.outerStride(), d_.data(), q_, neff_, z_.data());
+      });
+    } else if (nfree > 0) {
       auto z = z_.head(neff_);
       z = J_.col(q_).head(neff_) * d_[q_];
       for (int c = q_ + 1; c < neff_; ++c) z += J_.col(c).head(neff_) * d_[c];
