@@ -279,6 +279,8 @@ void DualActiveSet::configure(int n, int m) {
   ubn_ = VectorX::Zero(m);
   row_kind_.assign(m, 0);
   bound_kind_.assign(n, 0);
+  lbt_ = VectorX::Zero(n);
+  ubt_ = VectorX::Zero(n);
   row_value_ = VectorX::Zero(m);
   lbs_ = VectorX::Zero(m);
   ubs_ = VectorX::Zero(m);
@@ -458,6 +460,9 @@ bool DualActiveSet::analyse(const Problem& p) noexcept {
     const double lo = p.lb[j], hi = p.ub[j];
     if (lo >= kInfinity || hi <= -kInfinity) return false;
     bound_kind_[j] = (is_lower_finite(lo) && lo == hi) ? kEquality : kNormal;
+    const bool scanned = bound_kind_[j] == kNormal;
+    lbt_[j] = scanned && is_lower_finite(lo) ? lo - tol * std::abs(lo) : -kInf;
+    ubt_[j] = scanned && is_upper_finite(hi) ? hi + tol * std::abs(hi) : kInf;
   }
   return true;
 }
@@ -942,11 +947,9 @@ int DualActiveSet::most_violated(bool first_pass) noexcept {
   // Bounds of dense and working variables; a separable variable outside the working space
   // sits at its own minimiser -g_j / h_j and never moves, so it is checked on the first pass.
   auto check_bound = [&](int j, double v) {
-    if (bound_kind_[j] != kNormal) return;
-    const double lo = p.lb[j], hi = p.ub[j];
     const int lower_id = sides_.bound_side(j, false), upper_id = sides_.bound_side(j, true);
-    const double slo = (lo - v) - tol * std::abs(lo) - txn;
-    const double shi = (v - hi) - tol * std::abs(hi) - txn;
+    const double slo = (lbt_[j] - v) - txn;
+    const double shi = (v - ubt_[j]) - txn;
     if (slo > best && !is_active_[lower_id]) {
       best = slo;
       best_id = lower_id;

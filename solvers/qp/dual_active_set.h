@@ -221,9 +221,10 @@ class DualActiveSet {
   VectorX lbn_, ubn_;             // m: normalised bounds (+-inf kept as +-inf)
   std::vector<char> row_kind_;    // m: Kind of each row
   std::vector<char> bound_kind_;  // n: Kind of each variable's bounds
-  VectorX row_value_;             // m
-  VectorX lbs_, ubs_;             // m: bounds as scanned (infinite for equality and empty rows)
-  VectorX tls_, tus_;             // m: tolerance * |bound|
+  VectorX lbt_, ubt_;  // n: bounds as scanned, widened by tolerance * |bound| (infinite if fixed)
+  VectorX row_value_;  // m
+  VectorX lbs_, ubs_;  // m: bounds as scanned (infinite for equality and empty rows)
+  VectorX tls_, tus_;  // m: tolerance * |bound|
 
   // Factorisation and GI state.
   MatrixX L_;            // n x n: Cholesky factor of H_DD (lower)
