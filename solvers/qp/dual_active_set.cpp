@@ -178,6 +178,20 @@ void dense_dots(const double* J, Eigen::Index ld, const double* a, int n, int co
   }
 }
 
+// r(0:q) = R(0:q, 0:q)^-1 r(0:q) for upper-triangular R (column-major), by columns from the
+// last; inlined up to kInlineDot (Eigen's out-of-line triangular solve costs more below it).
+void solve_upper(const MatrixX& R, int q, double* r) noexcept {
+  if (q > kInlineDot) {
+    R.topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(Eigen::Map<VectorX>(r, q));
+    return;
+  }
+  for (int j = q - 1; j >= 0; --j) {
+    const double* rj = &R(0, j);
+    const double v = r[j] /= rj[j];
+    for (int i = 0; i < j; ++i) r[i] -= rj[i] * v;
+  }
+}
+
 // The lower triangle of D(0:n, 0:n) = S(0:n, 0:n) + shift I (the factorisations read no
 // other entry); returns the largest |D_ii|.
 template <int N>
@@ -678,7 +692,7 @@ void DualActiveSet::compute_directions(int id) noexcept {
   }
   if (q_ > 0) {
     r_.head(q_) = d_.head(q_);
-    R_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().solveInPlace(r_.head(q_));
+    solve_upper(R_, q_, r_.data());
   }
   ztn_ = normal_dot_z(id);
   // z'n = |d2|^2 > 0 in exact arithmetic; a non-positive value is rounding: no primal step.
@@ -1471,7 +1485,7 @@ DualActiveSet::Outcome DualActiveSet::continue_proximal(const VectorX& g) noexce
   }
   if (q_ > 0) {
     r_.head(q_) = d_.head(q_);
-    R_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().solveInPlace(r_.head(q_));
+    solve_upper(R_, q_, r_.data());
     u_.head(q_) += r_.head(q_);
   }
   step_primal(-1.0);
