@@ -165,7 +165,7 @@ void multiply_leading(const MatrixX& H, int n, const Eigen::Ref<const VectorX>& 
 }
 
 // d[c] = J(0:n, c)' a for c < cols (J column-major with leading dimension ld): J'n over the
-// dense rows.
+// first n rows (the dense ones, or the whole working space).
 template <int N>
 void dense_dots(const double* J, Eigen::Index ld, const double* a, int n, int cols,
                 double* d) noexcept {
@@ -1477,6 +1477,11 @@ DualActiveSet::Outcome DualActiveSet::continue_proximal(const VectorX& g) noexce
       L_.topLeftCorner(nd_, nd_).triangularView<Eigen::Lower>().solveInPlace(v.head(nd_));
     for (int w = nd_; w < neff_; ++w) v[w] /= sep_sqrt_[wvar_[w]];
     range_space_directions();
+  } else if (neff_ <= kInlineDot) {
+    with_dense_size(neff_, [&](auto N) {
+      dense_dots<N()>(J_.data(), J_.outerStride(), v.data(), neff_, neff_, d_.data());
+      combine_columns<N()>(J_.data(), J_.outerStride(), d_.data(), q_, neff_, z_.data());
+    });
   } else {
     for (int c = 0; c < neff_; ++c) d_[c] = J_.col(c).head(neff_).dot(v);
     auto z = z_.head(neff_);
