@@ -481,19 +481,21 @@ bool DualActiveSet::analyse(const Problem& p) noexcept {
   return true;
 }
 
+double DualActiveSet::load_dense_block(const Problem& p) noexcept {
+  if (dense_prefix_)
+    return with_dense_size(nd_, [&](auto N) { return copy_lower<N()>(p.H, h_shift_, nd_, L_); });
+  auto Ld = L_.topLeftCorner(nd_, nd_);
+  for (int c = 0; c < nd_; ++c)
+    for (int r = c; r < nd_; ++r) Ld(r, c) = p.H(dense_idx_[r], dense_idx_[c]);
+  if (h_shift_ != 0.0) Ld.diagonal().array() += h_shift_;
+  return Ld.diagonal().cwiseAbs().maxCoeff();
+}
+
 DualActiveSet::Factor DualActiveSet::factorise(const Problem& p) noexcept {
   jscale_ = 0.0;
   if (nd_ == 0) return Factor::ok;
   auto Ld = L_.topLeftCorner(nd_, nd_);
-  double hmax;  // max |H_ii + h_shift_| over the dense block
-  if (dense_prefix_) {
-    hmax = with_dense_size(nd_, [&](auto N) { return copy_lower<N()>(p.H, h_shift_, nd_, L_); });
-  } else {
-    for (int c = 0; c < nd_; ++c)
-      for (int r = c; r < nd_; ++r) Ld(r, c) = p.H(dense_idx_[r], dense_idx_[c]);
-    if (h_shift_ != 0.0) Ld.diagonal().array() += h_shift_;
-    hmax = Ld.diagonal().cwiseAbs().maxCoeff();
-  }
+  const double hmax = load_dense_block(p);
   failed_pivot_ = -1;
   if (nd_ <= kSmallCholesky) {
     failed_pivot_ =
@@ -504,9 +506,7 @@ DualActiveSet::Factor DualActiveSet::factorise(const Problem& p) noexcept {
     Eigen::LLT<Eigen::Ref<MatrixX>> llt(Lr);
     if (llt.info() != Eigen::Success) {
       // Failure path only: the left-looking factorisation of a fresh copy finds which pivot.
-      for (int c = 0; c < nd_; ++c)
-        for (int r = c; r < nd_; ++r) Ld(r, c) = p.H(dense_idx_[r], dense_idx_[c]);
-      if (h_shift_ != 0.0) Ld.diagonal().array() += h_shift_;
+      load_dense_block(p);
       failed_pivot_ = small_cholesky<0>(Ld, failed_value_);
       return Factor::not_positive;
     }

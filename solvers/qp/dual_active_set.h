@@ -140,6 +140,9 @@ class DualActiveSet {
 
   // Problem set-up for this call.
   bool analyse(const Problem& p) noexcept;
+  /// L_'s lower triangle = H_DD + h_shift_ I (the dense block, gathered unless it leads H);
+  /// returns its largest |diagonal entry|.
+  double load_dense_block(const Problem& p) noexcept;
   Factor factorise(const Problem& p) noexcept;
   void load_gradient(const VectorX& g) noexcept;
   void cold_start(const VectorX& g) noexcept;
