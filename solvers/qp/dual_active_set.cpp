@@ -321,6 +321,8 @@ void DualActiveSet::configure(int n, int m) {
   warm_ids_.assign(n, 0);
   warm_count_ = 0;
   prox_g_ = VectorX::Zero(n);
+  eq_g_ = VectorX::Zero(n);
+  eq_rho_ = 0.0;
   xk_ = VectorX::Zero(n);
   xnext_ = VectorX::Zero(n);
   hd_ = VectorX::Zero(n);
@@ -482,12 +484,56 @@ bool DualActiveSet::analyse(const Problem& p) noexcept {
 }
 
 double DualActiveSet::load_dense_block(const Problem& p) noexcept {
-  if (dense_prefix_)
-    return with_dense_size(nd_, [&](auto N) { return copy_lower<N()>(p.H, h_shift_, nd_, L_); });
+  if (dense_prefix_) {
+    const double hmax =
+        with_dense_size(nd_, [&](auto N) { return copy_lower<N()>(p.H, h_shift_, nd_, L_); });
+    return eq_rho_ > 0.0 ? add_equality_penalty() : hmax;
+  }
   auto Ld = L_.topLeftCorner(nd_, nd_);
   for (int c = 0; c < nd_; ++c)
     for (int r = c; r < nd_; ++r) Ld(r, c) = p.H(dense_idx_[r], dense_idx_[c]);
   if (h_shift_ != 0.0) Ld.diagonal().array() += h_shift_;
+  return eq_rho_ > 0.0 ? add_equality_penalty() : Ld.diagonal().cwiseAbs().maxCoeff();
+}
+
+bool DualActiveSet::prepare_equality_penalty(const Problem& p) noexcept {
+  double hmax = 0.0;
+  for (int i = 0; i < nd_; ++i) hmax = std::max(hmax, std::abs(p.H(dense_idx_[i], dense_idx_[i])));
+  const double rho = hmax > 0.0 ? hmax : 1.0;
+  eq_g_ = p.g;
+  int count = 0;
+  for (int k = 0; k < m_; ++k) {
+    if (row_kind_[k] != kEquality || row_sep_first_[k] >= 0) continue;
+    ++count;
+    // rho b a with the normalised row a = A_k row_scale_[k] and bound b = lbn_[k].
+    const double w = rho * lbn_[k] * row_scale_[k];
+    if (w == 0.0) continue;
+    for (int i = 0; i < nd_; ++i) eq_g_[dense_idx_[i]] -= w * dense_a(k, i);
+  }
+  for (int i = 0; i < nd_; ++i) {
+    const int j = dense_idx_[i];
+    if (bound_kind_[j] != kEquality) continue;
+    ++count;
+    eq_g_[j] -= rho * p.lb[j];
+  }
+  eq_rho_ = count > 0 ? rho : 0.0;
+  return count > 0;
+}
+
+double DualActiveSet::add_equality_penalty() noexcept {
+  auto Ld = L_.topLeftCorner(nd_, nd_);
+  for (int k = 0; k < m_; ++k) {
+    if (row_kind_[k] != kEquality || row_sep_first_[k] >= 0) continue;
+    const double s = row_scale_[k];
+    for (int i = 0; i < nd_; ++i) ak_[i] = dense_a(k, i) * s;
+    for (int c = 0; c < nd_; ++c) {
+      const double w = eq_rho_ * ak_[c];
+      if (w == 0.0) continue;
+      for (int r = c; r < nd_; ++r) Ld(r, c) += w * ak_[r];
+    }
+  }
+  for (int i = 0; i < nd_; ++i)
+    if (bound_kind_[dense_idx_[i]] == kEquality) Ld(i, i) += eq_rho_;
   return Ld.diagonal().cwiseAbs().maxCoeff();
 }
 
@@ -1660,6 +1706,7 @@ SolveInfo DualActiveSet::solve(const Problem& p, Eigen::Ref<VectorX> x) noexcept
   hot_valid_ = false;
   prox_iterations_ = 0;
   prox_eps_ = 0.0;
+  eq_rho_ = 0.0;
   max_iter_ = opt_.max_iterations;
   clear_working_set();
 
@@ -1677,11 +1724,18 @@ SolveInfo DualActiveSet::solve(const Problem& p, Eigen::Ref<VectorX> x) noexcept
     return finish(SolverStatus::infeasible, kReasonEmptyRow);
   }
   neff_ = nd_;
-  // A pivot that is not positive or at the rounding level of H: semidefinite (or not convex,
-  // which the proximal path's factorisation of H + eps I tells apart).
-  if (factorise(p) != Factor::ok) return solve_proximal(p, x, info);
-  load_gradient(p.g);
-  const Outcome outcome = active_set(p.g, opt_.warm_start);
+  // A pivot that is not positive or at the rounding level of H: semidefinite, or not convex.
+  // First the equality penalty (the same solution and multipliers; its Hessian is definite when
+  // H is definite on the null space of the penalised equalities, the usual case of a
+  // semidefinite problem with a unique solution), else the proximal path, whose factorisation of
+  // H + eps I also tells a problem that is not convex apart.
+  if (factorise(p) != Factor::ok && (!prepare_equality_penalty(p) || factorise(p) != Factor::ok)) {
+    eq_rho_ = 0.0;
+    return solve_proximal(p, x, info);
+  }
+  const VectorX& g = eq_rho_ > 0.0 ? eq_g_ : p.g;
+  load_gradient(g);
+  const Outcome outcome = active_set(g, opt_.warm_start);
 
   scatter_x(x);
   switch (outcome) {

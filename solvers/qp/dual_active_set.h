@@ -4,8 +4,9 @@
 ///
 ///     min 0.5 x'Hx + g'x   s.t.  lbA <= A x <= ubA,  lb <= x <= ub,
 ///
-/// with H positive definite (the direct path) or only semidefinite (proximal-point outer
-/// iterations around the same method, see README.md), and
+/// with H positive definite (the direct path) or only semidefinite (a penalty of the equalities
+/// that makes it definite when the solution is unique, else proximal-point outer iterations
+/// around the same method; see README.md), and
 /// with the structure of vfkit's problems exploited (see README.md for the derivation):
 ///  - every constraint (a side of a row, a side of a bound) is normalised to unit length, so
 ///    violations, tolerances and step tests are relative and the same at 1e-3 (radians) scale
@@ -124,6 +125,8 @@ class DualActiveSet {
   bool last_hot_started() const noexcept { return hot_used_; }
   /// Proximal-point outer iterations of the last solve (0: H was positive definite).
   int last_proximal_iterations() const noexcept { return prox_iterations_; }
+  /// The equality penalty rho of the last solve (0: none; see README.md).
+  double last_equality_penalty() const noexcept { return eq_rho_; }
   /// The proximal weight eps of the last solve (0: H was positive definite).
   double last_proximal_weight() const noexcept { return prox_eps_; }
   /// The variable whose Cholesky pivot was not positive in the last factorisation (-1: none).
@@ -143,6 +146,12 @@ class DualActiveSet {
   /// L_'s lower triangle = H_DD + h_shift_ I (the dense block, gathered unless it leads H);
   /// returns its largest |diagonal entry|.
   double load_dense_block(const Problem& p) noexcept;
+  /// Adds eq_rho_ sum_k a_k a_k' over the penalised equalities to L_'s lower triangle (see
+  /// eq_rho_); returns the largest diagonal entry after it.
+  double add_equality_penalty() noexcept;
+  /// Chooses eq_rho_ and fills eq_g_ = g - eq_rho_ sum_k b_k a_k; false if no equality row or
+  /// fixed bound can be penalised (every equality row holds a separable variable).
+  bool prepare_equality_penalty(const Problem& p) noexcept;
   Factor factorise(const Problem& p) noexcept;
   void load_gradient(const VectorX& g) noexcept;
   void cold_start(const VectorX& g) noexcept;
@@ -255,6 +264,15 @@ class DualActiveSet {
   bool dependent_ = false;
   bool implicit_ = false;       // J_ holds Q and L^-T is applied on the fly
   bool inverse_ready_ = false;  // scratch_ holds L^-T for this solve
+
+  // Equality penalty (H semidefinite, definite on the null space of the equalities): the
+  // problem min 0.5 x'Hx + g'x + 0.5 rho sum_k (a_k'x - b_k)^2 over the same constraints has the
+  // same objective on the feasible set, so the same solution and multipliers, and its Hessian
+  // H + rho A_E'A_E is definite. The sum runs over the equality rows without separable variables
+  // (normalised, a_k unit) and the fixed dense variables; rho = max_i H_ii (1 if H_DD = 0), so the
+  // penalty has H's scale. 0 when not in use.
+  double eq_rho_ = 0.0;
+  VectorX eq_g_;  // n: the penalised gradient g - rho sum_k b_k a_k
 
   // Proximal path (semidefinite H): the subproblem min 0.5 x'(H + eps I)x + (g - eps x_k)'x
   // over the same constraints is the problem itself with h_shift_ = eps (analyse() and

@@ -5,6 +5,8 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <Eigen/Eigenvalues>
+#include <Eigen/QR>
 
 #include "allocation_counter.h"
 #include "conformance_suite.h"
@@ -66,9 +68,10 @@ TEST(Qp, SolveAllocatesNothing) {
   std::vector<Problem> problems = {make_hard_one_frame(16, 4u), make_soft_two_frame(16, 5u),
                                    make_soft_two_frame(32, 6u), make_chain(100, 32, 7u),
                                    conformance::without_slack_links(make_soft_two_frame(16, 8u))};
-  // Semidefinite H (the proximal path): small, with slacks, and above explicit_inverse_max.
+  // Semidefinite H: the equality penalty (HS53), the proximal path small, with slacks and
+  // above explicit_inverse_max (ZECEVIC2, QAFIRO, CVXQP1_S).
   for (const auto& c : conformance::maros_meszaros_cases()) {
-    if (c.name == "HS53" || c.name == "QAFIRO" || c.name == "CVXQP1_S")
+    if (c.name == "HS53" || c.name == "ZECEVIC2" || c.name == "QAFIRO" || c.name == "CVXQP1_S")
       problems.push_back(c.problem);
   }
   for (const Problem& p : problems) {
@@ -213,21 +216,108 @@ TEST(Qp, MarosMeszarosSetHasTwentyProblemsTenSemidefinite) {
   EXPECT_EQ(semidefinite, 10);
 }
 
-// The positive-definite problems take the direct path (no proximal iteration), the
-// semidefinite ones the proximal path.
-TEST(DualActiveSet, ProximalIterationsOnlyForASemidefiniteHessian) {
+// Whether H is positive definite on the null space of the equalities (equality rows and fixed
+// variables): the reduced Hessian Z'HZ, Z an orthonormal basis of that null space (from a QR of
+// the equalities' transpose), has its smallest eigenvalue above 1e-9 max |H_ij|.
+bool definite_on_equalities(const Problem& p) {
+  const int n = p.shape.n();
+  std::vector<VectorX> rows;
+  for (int k = 0; k < p.shape.m_linear; ++k)
+    if (p.lbA[k] == p.ubA[k]) rows.push_back(p.A.row(k).transpose());
+  for (int j = 0; j < n; ++j)
+    if (p.lb[j] == p.ub[j]) rows.push_back(VectorX::Unit(n, j));
+  if (rows.empty()) return false;
+  MatrixX E(n, static_cast<Eigen::Index>(rows.size()));
+  for (std::size_t r = 0; r < rows.size(); ++r) E.col(static_cast<Eigen::Index>(r)) = rows[r];
+  Eigen::ColPivHouseholderQR<MatrixX> qr(E);
+  const Eigen::Index rank = qr.rank();
+  if (rank == n) return true;
+  const MatrixX Q = qr.householderQ();
+  const MatrixX Z = Q.rightCols(n - rank);
+  const MatrixX reduced = Z.transpose() * p.H * Z;
+  const double smallest = Eigen::SelfAdjointEigenSolver<MatrixX>(reduced).eigenvalues().minCoeff();
+  return smallest > 1e-9 * p.H.cwiseAbs().maxCoeff();
+}
+
+// The positive-definite problems take the direct path; the semidefinite ones whose H is
+// definite on the null space of the equalities the equality penalty (no proximal iteration),
+// the others the proximal path.
+TEST(DualActiveSet, EachMarosMeszarosProblemTakesThePathItsHessianCallsFor) {
+  int penalised = 0;
   for (const conformance::MarosMeszarosCase& c : conformance::maros_meszaros_cases()) {
     SCOPED_TRACE(c.name);
     qp::DualActiveSet s;
     s.configure(c.problem.shape.n(), c.problem.shape.m_linear);
     VectorX x = VectorX::Zero(c.problem.shape.n());
     ASSERT_EQ(s.solve(c.problem, x).status, SolverStatus::optimal);
-    if (c.semidefinite) {
-      EXPECT_GT(s.last_proximal_iterations(), 0);
+    if (!c.semidefinite) {
+      EXPECT_EQ(s.last_proximal_iterations(), 0);
+      EXPECT_EQ(s.last_equality_penalty(), 0.0);
+    } else if (definite_on_equalities(c.problem)) {
+      EXPECT_EQ(s.last_proximal_iterations(), 0);
+      EXPECT_GT(s.last_equality_penalty(), 0.0);
+      ++penalised;
     } else {
+      EXPECT_GT(s.last_proximal_iterations(), 0);
+      EXPECT_EQ(s.last_equality_penalty(), 0.0);
+    }
+  }
+  EXPECT_EQ(penalised, 4) << "HS51, HS52, HS53 and TAME";
+}
+
+// H = [1 1 0; 1 1 0; 0 0 0] (rank 1) with x_0 = x_1 and x_2 = 3 fixed: H is definite on the
+// null space of the equalities (span (1, 1, 0), curvature 4), so the equality penalty gives the
+// unique solution with no proximal iteration. With g = -(1, 1, 0) the objective along x_0 = x_1
+// = t is 2 t^2 - 2 t: t = 1/2, or t = 1 under the row x_0 + x_2 >= 4 (multipliers: -1 for the
+// equality, 2 for the row). With x_2 free instead of fixed, e_2 is a null direction of both H and
+// the equalities: the proximal path, and the least-norm answer x_2 = 4 - 1/2.
+TEST(DualActiveSet, EqualityPenaltySolvesASemidefiniteProblemDefiniteOnItsEqualities) {
+  Problem p;
+  p.resize(ProblemShape{.n_dq = 3, .n_slack = 0, .m_linear = 2, .m_nonlinear = 0});
+  p.H << 1.0, 1.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0;
+  p.g << -1.0, -1.0, 0.0;
+  p.A << 1.0, -1.0, 0.0,  // x_0 - x_1 = 0
+      1.0, 0.0, 1.0;      // x_0 + x_2 >= 4
+  p.lbA << 0.0, 4.0;
+  p.ubA << 0.0, kInfinity;
+  p.lb << -10.0, -10.0, 3.0;
+  p.ub << 10.0, 10.0, 3.0;
+  for (const qp::DualActiveSetOptions options :
+       {qp::DualActiveSetOptions{}, qp::DualActiveSetOptions{.exploit_structure = false},
+        qp::DualActiveSetOptions{.explicit_inverse_max = 0}}) {
+    qp::DualActiveSet s(options);
+    s.configure(3, 2);
+    for (int round = 0; round < 2; ++round) {  // cold, then warm from the first answer
+      SCOPED_TRACE(round);
+      VectorX x = VectorX::Zero(3);
+      const SolveInfo info = s.solve(p, x);
+      ASSERT_EQ(info.status, SolverStatus::optimal);
+      EXPECT_NEAR(x[0], 1.0, 1e-12);
+      EXPECT_NEAR(x[1], 1.0, 1e-12);
+      EXPECT_EQ(x[2], 3.0);
+      EXPECT_LE(info.kkt_residual, 1e-12) << "the multipliers are those of the original problem";
+      EXPECT_GT(s.last_equality_penalty(), 0.0);
       EXPECT_EQ(s.last_proximal_iterations(), 0);
     }
   }
+  Problem q = p;
+  q.lbA[1] = -kInfinity;  // without the row: t = 1/2
+  qp::DualActiveSet s;
+  s.configure(3, 2);
+  VectorX x = VectorX::Zero(3);
+  ASSERT_EQ(s.solve(q, x).status, SolverStatus::optimal);
+  EXPECT_NEAR(x[0], 0.5, 1e-12);
+  EXPECT_NEAR(x[1], 0.5, 1e-12);
+  EXPECT_GT(s.last_equality_penalty(), 0.0);
+  q = p;
+  q.lb[2] = -10.0;  // x_2 free: null(H) and null(equalities) share e_2
+  q.ub[2] = 10.0;
+  x.setZero();
+  ASSERT_EQ(s.solve(q, x).status, SolverStatus::optimal);
+  EXPECT_EQ(s.last_equality_penalty(), 0.0);
+  EXPECT_GT(s.last_proximal_iterations(), 0);
+  EXPECT_NEAR(x[0], 0.5, 1e-9);
+  EXPECT_NEAR(x[2], 3.5, 1e-9);
 }
 
 // H = [1 1; 1 1] (rank 1), g = -(2, 2): every x with x_0 + x_1 = 2 is optimal. The answer is
