@@ -343,10 +343,6 @@ bool DualActiveSet::analyse(const Problem& p) noexcept {
   nd_ = 0;
   n_sep_ = 0;
   std::fill(row_sep_first_.begin(), row_sep_first_.end(), -1);
-  // Column `col` of a column-major matrix with `size` rows is zero except at row `skip`.
-  auto all_zero_except = [](const double* col, int size, int skip) {
-    return all_zero(col, skip) && all_zero(col + skip + 1, size - skip - 1);
-  };
   // With slack links the Problem contract states the structure (coefficient -1 in its one row,
   // diagonal H): dq are dense, linked slacks separable. Without links (a QP dump), or with
   // links to nonlinear rows, every column is examined.
@@ -362,11 +358,20 @@ bool DualActiveSet::analyse(const Problem& p) noexcept {
       separable = j >= n_dq && hjj > 0.0;
       if (separable) row = p.slacks[static_cast<std::size_t>(j - n_dq)].row;
     } else {
-      // A dense column usually has an off-diagonal entry near its top: test the first one
-      // before the whole column.
-      const double* hc = H.data() + static_cast<Eigen::Index>(j) * n_;
-      separable = opt_.exploit_structure && hjj > 0.0 && (j == 0 || hc[0] == 0.0) &&
-                  all_zero_except(hc, n_, j);
+      // H is read in its lower triangle, as the factorisations read it (the Problem contract
+      // makes it symmetric): j is separable in H when row j left of the diagonal and column j
+      // below it are zero. Of row j only the dense columns need testing (a separable column i
+      // < j had its entry (j, i) tested with it), and a dense j usually fails at the first.
+      const double* hrow = H.data() + j;  // row j: entry (j, c) at hrow[c * n_]
+      separable = opt_.exploit_structure && hjj > 0.0 &&
+                  (nd_ == 0 || hrow[static_cast<Eigen::Index>(dense_idx_[0]) * n_] == 0.0);
+      if (separable) {
+        std::uint64_t bits = 0;
+        for (int i = 1; i < nd_; ++i)
+          bits |= std::bit_cast<std::uint64_t>(hrow[static_cast<Eigen::Index>(dense_idx_[i]) * n_]);
+        separable = (bits << 1) == 0 &&
+                    all_zero(H.data() + static_cast<Eigen::Index>(j) * n_ + j + 1, n_ - j - 1);
+      }
       if (separable) {
         const double* ac = A.data() + static_cast<Eigen::Index>(j) * m_;
         int k = 0;  // the first non-zero, skipping zeros four at a time

@@ -680,13 +680,15 @@ TEST(DualActiveSet, KeepsSlacksOutOfTheFactorisation) {
 
 TEST(DualActiveSet, CoupledSlackInAPlainQpIsTreatedAsDense) {
   Problem p = conformance::without_slack_links(make_soft_two_frame(4, 2u));
-  p.H(0, 8) = p.H(8, 0) = 1e-3;  // slack 1 now couples with dq 0
-  p.A(3, 9) = 0.5;               // slack 2 now appears in two rows
+  p.H(0, 8) = p.H(8, 0) = 1e-3;       // slack 1 now couples with dq 0
+  p.A(3, 9) = 0.5;                    // slack 2 now appears in two rows
+  p.H(3, 10) = p.H(10, 3) = 2e-3;     // slack 3 couples with dq 3 (not the first dense column)
+  p.H(11, 12) = p.H(12, 11) = -1e-3;  // slacks 4 and 5 couple with each other
   qp::DualActiveSet s;
   s.configure(p.shape.n(), p.shape.m_linear);
   VectorX x = VectorX::Zero(p.shape.n());
   ASSERT_EQ(s.solve(p, x).status, SolverStatus::optimal);
-  EXPECT_EQ(s.last_dense_dimension(), 9);
+  EXPECT_EQ(s.last_dense_dimension(), 7 + 5);
   const conformance::KktReport kkt = conformance::kkt_certificate(p, x);
   EXPECT_LE(kkt.gap, 1e-9);
   EXPECT_LE(kkt.primal, 1e-9);
