@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
 
 #include "vfkit/sdk/errors.h"
 
@@ -54,22 +55,44 @@ void Solver::configure(const ProblemShape& shape) {
 
 namespace {
 
-// x * 0 is 0 for finite x and NaN for inf or NaN, so the sum is 0 exactly when every entry is
-// finite. Unlike Eigen's allFinite() (a non-vectorised comparison of x - x) it vectorises:
-// this check is a quarter of a small QP solve otherwise.
-bool all_finite(const Eigen::Ref<const MatrixX>& m) noexcept {
-  if (m.outerStride() == m.rows()) {  // contiguous: one linear, unrolled pass
-    return (Eigen::Map<const VectorX>(m.data(), m.size()).array() * 0.0).sum() == 0.0;
+// Two doubles per vector register: GCC and Clang emit packed adds for it on every target
+// (a plain scalar sum may not be reassociated, so it would not vectorise without -ffast-math).
+using Lanes2 = double __attribute__((vector_size(16)));
+
+// Every v[i] is finite. Their sum is finite exactly when every entry is and the sum does not
+// overflow (an infinite entry makes it infinite or NaN, a NaN makes it NaN), so the common case
+// costs one packed add per two entries; a non-finite sum is settled entry by entry.
+bool all_finite(const double* v, Eigen::Index size) noexcept {
+  Lanes2 a0 = {0.0, 0.0}, a1 = a0, a2 = a0, a3 = a0;
+  Eigen::Index i = 0;
+  for (; i + 8 <= size; i += 8) {
+    Lanes2 b0, b1, b2, b3;
+    std::memcpy(&b0, v + i, sizeof b0);
+    std::memcpy(&b1, v + i + 2, sizeof b1);
+    std::memcpy(&b2, v + i + 4, sizeof b2);
+    std::memcpy(&b3, v + i + 6, sizeof b3);
+    a0 += b0;
+    a1 += b1;
+    a2 += b2;
+    a3 += b3;
   }
-  return (m.array() * 0.0).sum() == 0.0;
+  const Lanes2 a = (a0 + a1) + (a2 + a3);
+  double sum = a[0] + a[1];
+  for (; i < size; ++i) sum += v[i];
+  if (std::isfinite(sum)) return true;
+  for (Eigen::Index k = 0; k < size; ++k)
+    if (!std::isfinite(v[k])) return false;
+  return true;
 }
 
-// Bounds may be infinite but never NaN, and lower must not exceed upper.
+bool all_finite(const MatrixX& m) noexcept { return all_finite(m.data(), m.size()); }
+
+// Bounds may be infinite but never NaN, and lower must not exceed upper: !(lower <= upper) is
+// true for either of those (a comparison with NaN is false), as a branch-free reduction.
 bool bounds_ok(const VectorX& lower, const VectorX& upper) noexcept {
-  for (Eigen::Index i = 0; i < lower.size(); ++i) {
-    if (std::isnan(lower[i]) || std::isnan(upper[i]) || lower[i] > upper[i]) return false;
-  }
-  return true;
+  bool bad = false;
+  for (Eigen::Index i = 0; i < lower.size(); ++i) bad |= !(lower[i] <= upper[i]);
+  return !bad;
 }
 
 bool well_formed(const Problem& p, const ProblemShape& shape, Eigen::Index x_size) noexcept {
@@ -81,8 +104,8 @@ bool well_formed(const Problem& p, const ProblemShape& shape, Eigen::Index x_siz
   if (p.lb.size() != n || p.ub.size() != n) return false;
   if (static_cast<int>(p.slacks.size()) != shape.n_slack && !p.slacks.empty()) return false;
   if (shape.m_nonlinear > 0 && p.nonlinear == nullptr) return false;
-  return all_finite(p.H) && all_finite(p.g) && all_finite(p.A) && bounds_ok(p.lb, p.ub) &&
-         bounds_ok(p.lbA, p.ubA);
+  return all_finite(p.H) && all_finite(p.g.data(), p.g.size()) && all_finite(p.A) &&
+         bounds_ok(p.lb, p.ub) && bounds_ok(p.lbA, p.ubA);
 }
 
 }  // namespace
@@ -96,9 +119,9 @@ SolveInfo Solver::solve(const Problem& problem, Eigen::Ref<VectorX> x) noexcept 
         "the problem does not match the configured shape, or has a non-finite value "
         "or a lower bound above its upper bound";
   } else {
-    if (!x.allFinite()) x.setZero();
+    if (!all_finite(x.data(), x.size())) x.setZero();
     info = do_solve(problem, x);
-    if (!x.allFinite()) {
+    if (!all_finite(x.data(), x.size())) {
       info.status = SolverStatus::numerical_error;
       info.reason = "the solver returned a non-finite x";
       x.setZero();

@@ -1,6 +1,7 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -109,6 +110,50 @@ TEST(Qp, ReportsIterationsAndStationarityResidual) {
   EXPECT_LE(info.kkt_residual, 1e-12 * scale);
   EXPECT_GE(info.kkt_residual, 0.0);
   EXPECT_GT(info.solve_time_us, 0.0);
+}
+
+// Solver::solve's input checks (every plugin's): a NaN or infinity anywhere in H, g or A, a NaN
+// bound or a lower bound above its upper one is invalid_input, at any position (the finiteness
+// test sums eight entries per trip and then the rest); finite entries whose sum overflows are
+// not; a non-finite guess is replaced by 0.
+TEST(Qp, NonFiniteDataOrCrossedBoundsAreInvalidInput) {
+  PluginRegistry registry;
+  const Problem base = make_hard_one_frame(16, 3u);
+  auto solver = make_qp(registry);
+  solver->configure(base.shape);
+  const int n = base.shape.n(), m = base.shape.m_linear;
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  constexpr double inf = std::numeric_limits<double>::infinity();  // kInfinity is finite
+  const std::vector<std::pair<const char*, std::function<void(Problem&)>>> defects = {
+      {"H NaN first", [](Problem& p) { p.H(0, 0) = nan; }},
+      {"H inf inside", [](Problem& p) { p.H(3, 5) = inf; }},
+      {"H -inf last", [n](Problem& p) { p.H(n - 1, n - 1) = -inf; }},
+      {"H +inf and -inf", [](Problem& p) { p.H(1, 2) = inf, p.H(2, 1) = -inf; }},
+      {"g NaN", [n](Problem& p) { p.g[n - 1] = nan; }},
+      {"A inf", [m, n](Problem& p) { p.A(m - 1, n - 1) = inf; }},
+      {"A NaN", [](Problem& p) { p.A(2, 1) = nan; }},
+      {"lb NaN", [](Problem& p) { p.lb[1] = nan; }},
+      {"ub NaN", [](Problem& p) { p.ub[0] = nan; }},
+      {"lb > ub", [](Problem& p) { p.lb[2] = p.ub[2] + 1.0; }},
+      {"lbA NaN", [](Problem& p) { p.lbA[0] = nan; }},
+      {"lbA > ubA", [m](Problem& p) { p.lbA[m - 1] = 1.0, p.ubA[m - 1] = 0.5; }},
+  };
+  for (const auto& [name, defect] : defects) {
+    SCOPED_TRACE(name);
+    Problem p = base;
+    defect(p);
+    VectorX x = VectorX::Zero(n);
+    const SolveInfo info = solver->solve(p, x);
+    EXPECT_EQ(info.status, SolverStatus::invalid_input);
+    ASSERT_NE(info.reason, nullptr);
+  }
+  Problem huge = base;  // finite, but the sum of H's entries overflows
+  huge.H(0, 1) = huge.H(1, 0) = huge.H(2, 3) = huge.H(3, 2) = 1.5e308;
+  VectorX x = VectorX::Zero(n);
+  EXPECT_NE(solver->solve(huge, x).status, SolverStatus::invalid_input);
+  x.setConstant(nan);
+  EXPECT_EQ(solver->solve(base, x).status, SolverStatus::optimal) << "a NaN guess is reset to 0";
+  EXPECT_TRUE(x.allFinite());
 }
 
 TEST(Qp, IterationCapReturnsMaxIterationsNotOptimal) {
