@@ -455,6 +455,7 @@ bool DualActiveSet::analyse(const Problem& p) noexcept {
   // One pass over the rows: kind, normalised bounds, the bounds the scan tests (infinite for
   // equality and empty rows, which it never picks) and their tolerances.
   const double tol = opt_.tolerance;
+  int equalities = 0;  // a local: the char stores below may alias a member
   for (int k = 0; k < m_; ++k) {
     const double lo = p.lbA[k], hi = p.ubA[k];
     if (lo >= kInfinity || hi <= -kInfinity) return false;
@@ -472,6 +473,7 @@ bool DualActiveSet::analyse(const Problem& p) noexcept {
     ubn_[k] = upper ? hi * scale[k] : kInf;
     const bool equality = lower && lo == hi;
     row_kind_[k] = equality ? kEquality : kNormal;
+    equalities += equality ? 1 : 0;
     lbs_[k] = !equality ? lbn_[k] : -kInf;
     ubs_[k] = !equality ? ubn_[k] : kInf;
     tls_[k] = lbs_[k] > -kInf ? tol * std::abs(lbs_[k]) : 0.0;
@@ -481,10 +483,12 @@ bool DualActiveSet::analyse(const Problem& p) noexcept {
     const double lo = p.lb[j], hi = p.ub[j];
     if (lo >= kInfinity || hi <= -kInfinity) return false;
     bound_kind_[j] = (is_lower_finite(lo) && lo == hi) ? kEquality : kNormal;
+    equalities += bound_kind_[j] == kEquality ? 1 : 0;
     const bool scanned = bound_kind_[j] == kNormal;
     lbt_[j] = scanned && is_lower_finite(lo) ? lo - tol * std::abs(lo) : -kInf;
     ubt_[j] = scanned && is_upper_finite(hi) ? hi + tol * std::abs(hi) : kInf;
   }
+  equality_count_ = equalities;
   return true;
 }
 
@@ -1143,13 +1147,13 @@ bool DualActiveSet::warm_admissible(int id) const noexcept {
 // the optimum (strict convexity makes it unique): no working-set update, no J = L^-T, no
 // rotations. Otherwise (the active set changed, or W is linearly dependent) the state is left
 // for cold_start() and false returned.
-bool DualActiveSet::hot_start(const VectorX& g) noexcept {
-  return hot_start_build() && hot_start_solve(g);
+bool DualActiveSet::hot_start(const VectorX& g, bool with_warm_set) noexcept {
+  return hot_start_build(with_warm_set) && hot_start_solve(g);
 }
 
 // The working set, V and the Cholesky factor of G = V'V of the hot start. They depend on the
 // factorisation and the constraints only, not on g: the proximal path re-solves with them.
-bool DualActiveSet::hot_start_build() noexcept {
+bool DualActiveSet::hot_start_build(bool with_warm_set) noexcept {
   clear_working_set();
   for (int w = 0; w < nd_; ++w) wvar_[w] = dense_idx_[w];
   // The working set: equalities first (as the cold path adds them), then W, deduplicated and
@@ -1184,7 +1188,7 @@ bool DualActiveSet::hot_start_build() noexcept {
       return false;
   for (int j = 0; j < n_; ++j)
     if (bound_kind_[j] == kEquality && !admit(sides_.bound_side(j, false), true)) return false;
-  for (int w = 0; w < warm_count_; ++w) {
+  for (int w = 0; with_warm_set && w < warm_count_; ++w) {
     if (warm_admissible(warm_ids_[w]) && !admit(warm_ids_[w], false)) return false;
   }
   if (q_ > neff_) return false;  // more constraints than coordinates: dependent
@@ -1407,13 +1411,20 @@ bool DualActiveSet::restore_dual_feasibility(int q_eq) noexcept {
 DualActiveSet::Outcome DualActiveSet::active_set(const VectorX& g, bool warm) noexcept {
   hot_used_ = false;
   warm_used_ = false;
-  if (warm && warm_count_ > 0) {
+  // The hot start from the previous optimal active set or, cold, from two or more equalities
+  // alone: their minimiser is the optimum when it satisfies every inequality, and the hot start
+  // finds it without forming J = L^-T or adding them one by one (a single equality costs less
+  // as one Goldfarb-Idnani addition than the hot start's set-up and refinement check).
+  const bool with_warm_set = warm && warm_count_ > 0;
+  if (with_warm_set || equality_count_ >= 2) {
     // V and chol(G) of the previous hot start stay valid while the factorisation and the
     // working set are unchanged (the proximal path changes g only).
-    const bool settled = hot_valid_ ? hot_start_solve(g) : hot_start(g);
+    const bool settled = hot_valid_ ? hot_start_solve(g) : hot_start(g, with_warm_set);
     if (settled) {
-      hot_used_ = warm_used_ = hot_valid_ = true;
-      return Outcome::ok;  // the active set (warm_ids_) is unchanged
+      hot_used_ = hot_valid_ = true;
+      warm_used_ = with_warm_set;
+      if (!with_warm_set) warm_count_ = 0;  // no inequality is active
+      return Outcome::ok;                   // the active set (warm_ids_) is unchanged
     }
   }
   hot_valid_ = false;

@@ -155,8 +155,9 @@ class DualActiveSet {
   Factor factorise(const Problem& p) noexcept;
   void load_gradient(const VectorX& g) noexcept;
   void cold_start(const VectorX& g) noexcept;
-  bool hot_start(const VectorX& g) noexcept;
-  bool hot_start_build() noexcept;
+  /// The hot start on the equalities plus, if `with_warm_set`, the previous active set.
+  bool hot_start(const VectorX& g, bool with_warm_set) noexcept;
+  bool hot_start_build(bool with_warm_set) noexcept;
   bool hot_start_solve(const VectorX& g) noexcept;
   /// Adds every equality row and fixed bound to the working set (the start of a cold path).
   Outcome add_equalities() noexcept;
@@ -220,6 +221,7 @@ class DualActiveSet {
   int n_sep_ = 0;
   std::vector<int> pending_;  // separable variables outside their bounds at the start
   int n_pending_ = 0;
+  int equality_count_ = 0;         // equality rows and fixed variables (analyse())
   bool dense_prefix_ = true;       // dense variables are exactly 0..nd_-1
   bool separable_suffix_ = false;  // ... and the separable ones exactly nd_..n_-1
 

@@ -345,15 +345,35 @@ TEST(DualActiveSet, EqualityPenaltySolvesASemidefiniteProblemDefiniteOnItsEquali
       EXPECT_EQ(s.last_proximal_iterations(), 0);
     }
   }
+  // Cold, with the row: the minimiser on the two equalities (t = 1/2) violates it, so the hot
+  // start from the equalities alone is refused and the Goldfarb-Idnani path adds the row.
+  {
+    qp::DualActiveSet s;
+    s.configure(3, 2);
+    VectorX x = VectorX::Zero(3);
+    ASSERT_EQ(s.solve(p, x).status, SolverStatus::optimal);
+    EXPECT_FALSE(s.last_hot_started());
+    EXPECT_NEAR(x[0], 1.0, 1e-12);
+  }
   Problem q = p;
-  q.lbA[1] = -kInfinity;  // without the row: t = 1/2
+  q.lbA[1] = -kInfinity;  // without the row: t = 1/2, settled by the equalities' hot start
+  for (const bool warm_start : {true, false}) {
+    qp::DualActiveSet s(qp::DualActiveSetOptions{.warm_start = warm_start});
+    s.configure(3, 2);
+    VectorX x = VectorX::Zero(3);
+    const SolveInfo info = s.solve(q, x);
+    ASSERT_EQ(info.status, SolverStatus::optimal);
+    EXPECT_NEAR(x[0], 0.5, 1e-12);
+    EXPECT_NEAR(x[1], 0.5, 1e-12);
+    EXPECT_EQ(x[2], 3.0);
+    EXPECT_LE(info.kkt_residual, 1e-12);
+    EXPECT_GT(s.last_equality_penalty(), 0.0);
+    EXPECT_TRUE(s.last_hot_started()) << "a cold solve, from the equalities alone";
+    EXPECT_FALSE(s.last_warm_started());
+  }
   qp::DualActiveSet s;
   s.configure(3, 2);
   VectorX x = VectorX::Zero(3);
-  ASSERT_EQ(s.solve(q, x).status, SolverStatus::optimal);
-  EXPECT_NEAR(x[0], 0.5, 1e-12);
-  EXPECT_NEAR(x[1], 0.5, 1e-12);
-  EXPECT_GT(s.last_equality_penalty(), 0.0);
   q = p;
   q.lb[2] = -10.0;  // x_2 free: null(H) and null(equalities) share e_2
   q.ub[2] = 10.0;
