@@ -479,6 +479,7 @@ bool DualActiveSet::analyse(const Problem& p) noexcept {
     tls_[k] = lbs_[k] > -kInf ? tol * std::abs(lbs_[k]) : 0.0;
     tus_[k] = ubs_[k] < kInf ? tol * std::abs(ubs_[k]) : 0.0;
   }
+  equality_rows_ = equalities;
   for (int j = 0; j < n_; ++j) {
     const double lo = p.lb[j], hi = p.ub[j];
     if (lo >= kInfinity || hi <= -kInfinity) return false;
@@ -1740,12 +1741,14 @@ SolveInfo DualActiveSet::solve(const Problem& p, Eigen::Ref<VectorX> x) noexcept
     return finish(SolverStatus::infeasible, kReasonEmptyRow);
   }
   neff_ = nd_;
-  // A pivot that is not positive or at the rounding level of H: semidefinite, or not convex.
-  // First the equality penalty (the same solution and multipliers; its Hessian is definite when
-  // H is definite on the null space of the penalised equalities, the usual case of a
-  // semidefinite problem with a unique solution), else the proximal path, whose factorisation of
-  // H + eps I also tells a problem that is not convex apart.
-  if (factorise(p) != Factor::ok && (!prepare_equality_penalty(p) || factorise(p) != Factor::ok)) {
+  // With equalities the factorisation is of the penalised Hessian (the same solution and
+  // multipliers; definite when H is definite on the null space of the penalised equalities,
+  // the usual case of a semidefinite problem with a unique solution, and whenever H is). A
+  // pivot that is not positive or at the rounding level of H: semidefinite, or not convex; the
+  // proximal path's factorisation of H + eps I tells them apart.
+  if (equality_rows_ > 0) prepare_equality_penalty(p);
+  if (factorise(p) != Factor::ok &&
+      (eq_rho_ > 0.0 || !prepare_equality_penalty(p) || factorise(p) != Factor::ok)) {
     eq_rho_ = 0.0;
     return solve_proximal(p, x, info);
   }

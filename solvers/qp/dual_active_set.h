@@ -222,6 +222,7 @@ class DualActiveSet {
   std::vector<int> pending_;  // separable variables outside their bounds at the start
   int n_pending_ = 0;
   int equality_count_ = 0;         // equality rows and fixed variables (analyse())
+  int equality_rows_ = 0;          // equality rows alone
   bool dense_prefix_ = true;       // dense variables are exactly 0..nd_-1
   bool separable_suffix_ = false;  // ... and the separable ones exactly nd_..n_-1
 

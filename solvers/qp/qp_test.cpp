@@ -284,9 +284,9 @@ bool definite_on_equalities(const Problem& p) {
   return smallest > 1e-9 * p.H.cwiseAbs().maxCoeff();
 }
 
-// The positive-definite problems take the direct path; the semidefinite ones whose H is
-// definite on the null space of the equalities the equality penalty (no proximal iteration),
-// the others the proximal path.
+// The positive-definite problems take the direct path, with the equality penalty when they
+// have equality rows; the semidefinite ones whose H is definite on the null space of the
+// equalities the equality penalty (no proximal iteration), the others the proximal path.
 TEST(DualActiveSet, EachMarosMeszarosProblemTakesThePathItsHessianCallsFor) {
   int penalised = 0;
   for (const conformance::MarosMeszarosCase& c : conformance::maros_meszaros_cases()) {
@@ -297,7 +297,8 @@ TEST(DualActiveSet, EachMarosMeszarosProblemTakesThePathItsHessianCallsFor) {
     ASSERT_EQ(s.solve(c.problem, x).status, SolverStatus::optimal);
     if (!c.semidefinite) {
       EXPECT_EQ(s.last_proximal_iterations(), 0);
-      EXPECT_EQ(s.last_equality_penalty(), 0.0);
+      const bool equality_rows = (c.problem.lbA.array() == c.problem.ubA.array()).any();
+      EXPECT_EQ(s.last_equality_penalty() > 0.0, equality_rows);
     } else if (definite_on_equalities(c.problem)) {
       EXPECT_EQ(s.last_proximal_iterations(), 0);
       EXPECT_GT(s.last_equality_penalty(), 0.0);
