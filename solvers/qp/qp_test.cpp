@@ -328,6 +328,16 @@ TEST(DualActiveSet, EqualityPenaltySolvesASemidefiniteProblemDefiniteOnItsEquali
   p.ubA << 0.0, kInfinity;
   p.lb << -10.0, -10.0, 3.0;
   p.ub << 10.0, 10.0, 3.0;
+  // The optimum x = (t, t, 3) with the original problem's multipliers, through the penalty.
+  auto expect_optimum = [](const qp::DualActiveSet& s, const SolveInfo& info, const VectorX& x,
+                           double t) {
+    ASSERT_EQ(info.status, SolverStatus::optimal);
+    EXPECT_NEAR(x[0], t, 1e-12);
+    EXPECT_NEAR(x[1], t, 1e-12);
+    EXPECT_EQ(x[2], 3.0);
+    EXPECT_LE(info.kkt_residual, 1e-12) << "the multipliers are those of the original problem";
+    EXPECT_GT(s.last_equality_penalty(), 0.0);
+  };
   for (const qp::DualActiveSetOptions options :
        {qp::DualActiveSetOptions{}, qp::DualActiveSetOptions{.exploit_structure = false},
         qp::DualActiveSetOptions{.explicit_inverse_max = 0}}) {
@@ -337,12 +347,7 @@ TEST(DualActiveSet, EqualityPenaltySolvesASemidefiniteProblemDefiniteOnItsEquali
       SCOPED_TRACE(round);
       VectorX x = VectorX::Zero(3);
       const SolveInfo info = s.solve(p, x);
-      ASSERT_EQ(info.status, SolverStatus::optimal);
-      EXPECT_NEAR(x[0], 1.0, 1e-12);
-      EXPECT_NEAR(x[1], 1.0, 1e-12);
-      EXPECT_EQ(x[2], 3.0);
-      EXPECT_LE(info.kkt_residual, 1e-12) << "the multipliers are those of the original problem";
-      EXPECT_GT(s.last_equality_penalty(), 0.0);
+      expect_optimum(s, info, x, 1.0);
       EXPECT_EQ(s.last_proximal_iterations(), 0);
     }
   }
@@ -363,12 +368,7 @@ TEST(DualActiveSet, EqualityPenaltySolvesASemidefiniteProblemDefiniteOnItsEquali
     s.configure(3, 2);
     VectorX x = VectorX::Zero(3);
     const SolveInfo info = s.solve(q, x);
-    ASSERT_EQ(info.status, SolverStatus::optimal);
-    EXPECT_NEAR(x[0], 0.5, 1e-12);
-    EXPECT_NEAR(x[1], 0.5, 1e-12);
-    EXPECT_EQ(x[2], 3.0);
-    EXPECT_LE(info.kkt_residual, 1e-12);
-    EXPECT_GT(s.last_equality_penalty(), 0.0);
+    expect_optimum(s, info, x, 0.5);
     EXPECT_TRUE(s.last_hot_started()) << "a cold solve, from the equalities alone";
     EXPECT_FALSE(s.last_warm_started());
   }
