@@ -513,7 +513,7 @@ bool DualActiveSet::prepare_equality_penalty(const Problem& p) noexcept {
   eq_g_ = p.g;
   int count = 0;
   for (int k = 0; k < m_; ++k) {
-    if (row_kind_[k] != kEquality || row_sep_first_[k] >= 0) continue;
+    if (!penalised_row(k)) continue;
     ++count;
     // rho b a with the normalised row a = A_k row_scale_[k] and bound b = lbn_[k].
     const double w = rho * lbn_[k] * row_scale_[k];
@@ -533,7 +533,7 @@ bool DualActiveSet::prepare_equality_penalty(const Problem& p) noexcept {
 double DualActiveSet::add_equality_penalty() noexcept {
   auto Ld = L_.topLeftCorner(nd_, nd_);
   for (int k = 0; k < m_; ++k) {
-    if (row_kind_[k] != kEquality || row_sep_first_[k] >= 0) continue;
+    if (!penalised_row(k)) continue;
     const double s = row_scale_[k];
     for (int i = 0; i < nd_; ++i) ak_[i] = dense_a(k, i) * s;
     for (int c = 0; c < nd_; ++c) {

@@ -143,12 +143,16 @@ class DualActiveSet {
 
   // Problem set-up for this call.
   bool analyse(const Problem& p) noexcept;
-  /// L_'s lower triangle = H_DD + h_shift_ I (the dense block, gathered unless it leads H);
-  /// returns its largest |diagonal entry|.
+  /// L_'s lower triangle = H_DD + h_shift_ I (the dense block, gathered unless it leads H),
+  /// plus the equality penalty when eq_rho_ > 0; returns its largest |diagonal entry|.
   double load_dense_block(const Problem& p) noexcept;
   /// Adds eq_rho_ sum_k a_k a_k' over the penalised equalities to L_'s lower triangle (see
   /// eq_rho_); returns the largest diagonal entry after it.
   double add_equality_penalty() noexcept;
+  /// Row k is in the penalty: an equality row without separable variables.
+  bool penalised_row(int k) const noexcept {
+    return row_kind_[k] == kEquality && row_sep_first_[k] < 0;
+  }
   /// Chooses eq_rho_ and fills eq_g_ = g - eq_rho_ sum_k b_k a_k; false if no equality row or
   /// fixed bound can be penalised (every equality row holds a separable variable).
   bool prepare_equality_penalty(const Problem& p) noexcept;
