@@ -39,4 +39,4 @@ class QpSolver final : public Solver {
 
 VFKIT_SOLVER_PLUGIN(vfkit::QpSolver, vfkit::qp::DualActiveSetOptions,
                     "Dense dual active-set QP (Goldfarb-Idnani) exploiting slack structure; "
-                    "proximal-point iterations for semidefinite H")
+                    "an exact equality penalty or proximal-point iterations for semidefinite H")
