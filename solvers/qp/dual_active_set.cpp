@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <type_traits>
 
@@ -102,6 +103,84 @@ bool all_zero(const double* v, Eigen::Index size) noexcept {
   std::uint64_t bits = 0;
   for (Eigen::Index i = 0; i < size; ++i) bits |= std::bit_cast<std::uint64_t>(v[i]);
   return (bits << 1) == 0;
+}
+
+// Two doubles in one SSE register (GCC vector extension): the row loops below run over pairs of
+// rows, one packed multiply and add per pair, with each row's sum formed in the same order as a
+// scalar loop's (the same rounding).
+using Lanes2 = double __attribute__((vector_size(16)));
+
+Lanes2 load2(const double* p) noexcept {
+  Lanes2 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+void store2(double* p, Lanes2 v) noexcept { std::memcpy(p, &v, sizeof v); }
+
+// y[k] = scale[k] * sum_i A(k, i) x[i] for k < m (A column-major, leading dimension lda), eight
+// rows at a time in registers: one store per row instead of one per row and column.
+void scaled_products(const double* A, Eigen::Index lda, const double* x, int n, const double* scale,
+                     int m, double* y) noexcept {
+  int k = 0;
+  for (; k + 8 <= m; k += 8) {
+    Lanes2 r0 = {0.0, 0.0}, r1 = r0, r2 = r0, r3 = r0;
+    for (int i = 0; i < n; ++i) {
+      const double* c = A + i * lda + k;
+      const Lanes2 xi = {x[i], x[i]};
+      r0 += load2(c) * xi;
+      r1 += load2(c + 2) * xi;
+      r2 += load2(c + 4) * xi;
+      r3 += load2(c + 6) * xi;
+    }
+    store2(y + k, r0 * load2(scale + k));
+    store2(y + k + 2, r1 * load2(scale + k + 2));
+    store2(y + k + 4, r2 * load2(scale + k + 4));
+    store2(y + k + 6, r3 * load2(scale + k + 6));
+  }
+  for (; k + 2 <= m; k += 2) {
+    Lanes2 r0 = {0.0, 0.0};
+    for (int i = 0; i < n; ++i) r0 += load2(A + i * lda + k) * Lanes2{x[i], x[i]};
+    store2(y + k, r0 * load2(scale + k));
+  }
+  for (; k < m; ++k) {
+    double r = 0.0;
+    for (int i = 0; i < n; ++i) r += A[i * lda + k] * x[i];
+    y[k] = r * scale[k];
+  }
+}
+
+// y[k] = sum_i A(k, i)^2 for k < m (A column-major, leading dimension lda), as scaled_products().
+void row_squared_norms(const double* A, Eigen::Index lda, int n, int m, double* y) noexcept {
+  int k = 0;
+  for (; k + 8 <= m; k += 8) {
+    Lanes2 r0 = {0.0, 0.0}, r1 = r0, r2 = r0, r3 = r0;
+    for (int i = 0; i < n; ++i) {
+      const double* c = A + i * lda + k;
+      const Lanes2 c0 = load2(c), c1 = load2(c + 2), c2 = load2(c + 4), c3 = load2(c + 6);
+      r0 += c0 * c0;
+      r1 += c1 * c1;
+      r2 += c2 * c2;
+      r3 += c3 * c3;
+    }
+    store2(y + k, r0);
+    store2(y + k + 2, r1);
+    store2(y + k + 4, r2);
+    store2(y + k + 6, r3);
+  }
+  for (; k + 2 <= m; k += 2) {
+    Lanes2 r0 = {0.0, 0.0};
+    for (int i = 0; i < n; ++i) {
+      const Lanes2 c0 = load2(A + i * lda + k);
+      r0 += c0 * c0;
+    }
+    store2(y + k, r0);
+  }
+  for (; k < m; ++k) {
+    double r = 0.0;
+    for (int i = 0; i < n; ++i) r += A[i * lda + k] * A[i * lda + k];
+    y[k] = r;
+  }
 }
 
 // Below this size the Cholesky factorisation is written out: Eigen's LLT calls an
@@ -310,6 +389,7 @@ void DualActiveSet::configure(int n, int m) {
   x_ = VectorX::Zero(n);
   d_ = VectorX::Zero(n);
   z_ = VectorX::Zero(n);
+  reflected_ = VectorX::Zero(n);
   r_ = VectorX::Zero(n);
   u_ = VectorX::Zero(n);
   grad_ = VectorX::Zero(n);
@@ -414,31 +494,9 @@ bool DualActiveSet::analyse(const Problem& p) noexcept {
   }
   ad_stride_ = dense_prefix_ ? A.outerStride() : Ad_.outerStride();
 
-  // Squared row norms over all columns, four rows at a time in registers (one store per row).
+  // Squared row norms over all columns.
   auto scale = row_scale_.head(m_);
-  {
-    double* sc = scale.data();
-    int k = 0;
-    for (; k + 4 <= m_; k += 4) {
-      double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
-      for (int i = 0; i < nd_; ++i) {
-        const double* c = ad_ + i * ad_stride_ + k;
-        s0 += c[0] * c[0];
-        s1 += c[1] * c[1];
-        s2 += c[2] * c[2];
-        s3 += c[3] * c[3];
-      }
-      sc[k] = s0;
-      sc[k + 1] = s1;
-      sc[k + 2] = s2;
-      sc[k + 3] = s3;
-    }
-    for (; k < m_; ++k) {
-      double s0 = 0.0;
-      for (int i = 0; i < nd_; ++i) s0 += ad_[i * ad_stride_ + k] * ad_[i * ad_stride_ + k];
-      sc[k] = s0;
-    }
-  }
+  row_squared_norms(ad_, ad_stride_, nd_, m_, scale.data());
   for (int s = 0; s < n_sep_; ++s) {
     const int j = sep_list_[s];
     if (sep_row_[j] >= 0) scale[sep_row_[j]] += A(sep_row_[j], j) * A(sep_row_[j], j);
@@ -822,22 +880,48 @@ void DualActiveSet::rotate_columns(int i, double c, double s) noexcept {
   }
 }
 
-// Appends constraint `id` (whose d = J'n is in d_) to the active set: rotations zero d below
-// position q, the same rotations update J, and d's head becomes R's new column.
+// The Householder reflection P = I - beta v v' on J's columns q..neff-1 that maps d2 = d(q:neff)
+// to -sigma e1, sigma = sign(d_q) |d2| (v = d2 + sigma e1, so v_0 adds two numbers of one sign
+// and v'v = 2 sigma v_0 has no cancellation): J2 <- J2 - beta (J2 v) v'. J2 v = z + sigma J_q,
+// with z = J2 d2 as compute_directions() left it for this d: one square root and neff (neff - q)
+// multiply-adds, where zeroing d2 by plane rotations costs neff - q - 1 square roots and
+// divisions in a dependent chain and 4 neff multiplies per rotation. The rounding of z is
+// relative to |J| |d2| <= |J| |v|, so it stays at that level in the update. R's diagonal takes
+// either sign; nothing reads its sign.
+void DualActiveSet::reflect_free_columns() noexcept {
+  const int nfree = neff_ - q_;
+  double* __restrict v = d_.data() + q_;
+  double tail = 0.0;
+  for (int c = 1; c < nfree; ++c) tail += v[c] * v[c];
+  if (!(tail > 0.0)) return;  // d2 is d_q e1 already (or a single free column)
+  const double norm = std::sqrt(v[0] * v[0] + tail);
+  const double sigma = v[0] >= 0.0 ? norm : -norm;
+  v[0] += sigma;
+  const double beta = 1.0 / (sigma * v[0]);
+  const Eigen::Index ld = J_.outerStride();
+  double* __restrict w = reflected_.data();
+  double* __restrict J2 = J_.data() + q_ * ld;
+  const double* __restrict z = z_.data();
+  for (int r = 0; r < neff_; ++r) w[r] = z[r] + sigma * J2[r];
+  for (int c = 0; c < nfree; ++c) {
+    if (v[c] == 0.0) continue;  // P leaves the column (d2 is sparse when J is, e.g. diagonal H)
+    double* __restrict jc = J2 + c * ld;
+    const double f = beta * v[c];
+    for (int r = 0; r < neff_; ++r) jc[r] -= w[r] * f;
+  }
+  v[0] = -sigma;
+  for (int c = 1; c < nfree; ++c) v[c] = 0.0;
+}
+
+// Appends constraint `id` (whose d = J'n is in d_) to the active set: an orthogonal
+// transformation P of J's columns q.. zeroes d below position q (P d becomes d's new value,
+// and J P the new J), and d's head becomes R's new column.
 void DualActiveSet::add_active(int id, double multiplier, bool equality) noexcept {
   if (implicit_) {  // range space: Q1 gains w / |w|, R the column [d1; |w|]
     J_.col(q_).head(neff_) = ak_.head(neff_) / d2norm_;
     d_[q_] = d2norm_;
-  }
-  for (int j = implicit_ ? q_ : neff_ - 1; j > q_; --j) {
-    const double b = d_[j];
-    if (b == 0.0) continue;
-    const double a = d_[j - 1];
-    const double h = std::sqrt(a * a + b * b);
-    const double c = a / h, s = b / h;
-    d_[j - 1] = h;
-    d_[j] = 0.0;
-    rotate_columns(j - 1, c, s);
+  } else {
+    reflect_free_columns();
   }
   R_.col(q_).head(q_ + 1) = d_.head(q_ + 1);
   act_id_[q_] = id;
@@ -924,33 +1008,7 @@ int DualActiveSet::most_violated(bool first_pass) noexcept {
   const Problem& p = *problem_;
   // Most violated constraint, in normalised units.
   if (nd_ > 0) {
-    // Four rows at a time, their sums kept in registers across the columns: one store per
-    // row instead of one per row and column; normalised by the row scale at the store.
-    const double* ad = ad_;
-    const Eigen::Index stride = ad_stride_;
-    const double* sc = row_scale_.data();
-    double* rv = row_value_.data();
-    int k = 0;
-    for (; k + 4 <= m_; k += 4) {
-      double r0 = 0.0, r1 = 0.0, r2 = 0.0, r3 = 0.0;
-      for (int i = 0; i < nd_; ++i) {
-        const double* c = ad + i * stride + k;
-        const double xi = xd_[i];
-        r0 += c[0] * xi;
-        r1 += c[1] * xi;
-        r2 += c[2] * xi;
-        r3 += c[3] * xi;
-      }
-      rv[k] = r0 * sc[k];
-      rv[k + 1] = r1 * sc[k + 1];
-      rv[k + 2] = r2 * sc[k + 2];
-      rv[k + 3] = r3 * sc[k + 3];
-    }
-    for (; k < m_; ++k) {
-      double r = 0.0;
-      for (int i = 0; i < nd_; ++i) r += ad[i * stride + k] * xd_[i];
-      rv[k] = r * sc[k];
-    }
+    scaled_products(ad_, ad_stride_, xd_.data(), nd_, row_scale_.data(), m_, row_value_.data());
   } else {
     row_value_.head(m_).setZero();
   }
@@ -976,40 +1034,52 @@ int DualActiveSet::most_violated(bool first_pass) noexcept {
   if (m_ > 0) {
     const double* rv = row_value_.data();
     const double *lbs = lbs_.data(), *ubs = ubs_.data(), *tls = tls_.data(), *tus = tus_.data();
-    // One pass, the two sides' maxima kept in registers (the first maximum wins ties).
-    double mlo = -kInf, mhi = -kInf;
-    int klo = 0, khi = 0;
-    for (int k = 0; k < m_; ++k) {
-      const double slo = (lbs[k] - rv[k]) - tls[k];
-      const double shi = (rv[k] - ubs[k]) - tus[k];
-      if (slo > mlo) {
-        mlo = slo;
-        klo = k;
-      }
-      if (shi > mhi) {
-        mhi = shi;
-        khi = k;
-      }
+    // The two sides' maxima over packed pairs of rows; the row that enters, the first whose
+    // value equals its side's maximum (the first maximum wins ties), is looked up only when
+    // one does.
+    Lanes2 mlo2 = {-kInf, -kInf}, mhi2 = mlo2;
+    int r = 0;
+    for (; r + 2 <= m_; r += 2) {
+      const Lanes2 v = load2(rv + r);
+      const Lanes2 slo = (load2(lbs + r) - v) - load2(tls + r);
+      const Lanes2 shi = (v - load2(ubs + r)) - load2(tus + r);
+      mlo2 = slo > mlo2 ? slo : mlo2;
+      mhi2 = shi > mhi2 ? shi : mhi2;
     }
-    mlo -= txn;
-    mhi -= txn;
-    const int id =
-        mlo >= mhi ? ConstraintSides::row_side(klo, false) : ConstraintSides::row_side(khi, true);
-    const double score = std::max(mlo, mhi);
-    if (score > 0.0 && !is_active_[id]) {
-      best = score;
-      best_id = id;
-    } else if (score > 0.0) {
+    double mlo = std::max(mlo2[0], mlo2[1]), mhi = std::max(mhi2[0], mhi2[1]);
+    if (r < m_) {
+      mlo = std::max(mlo, (lbs[r] - rv[r]) - tls[r]);
+      mhi = std::max(mhi, (rv[r] - ubs[r]) - tus[r]);
+    }
+    const double lo_score = mlo - txn, hi_score = mhi - txn;
+    const double score = std::max(lo_score, hi_score);
+    if (score > 0.0) {
+      const bool upper = !(lo_score >= hi_score);
+      const double target = upper ? mhi : mlo;
+      int entering = 0;
       for (int k = 0; k < m_; ++k) {
-        const double slo = (lbs[k] - rv[k]) - tls[k] - txn;
-        const double shi = (rv[k] - ubs[k]) - tus[k] - txn;
-        if (slo > best && !is_active_[ConstraintSides::row_side(k, false)]) {
-          best = slo;
-          best_id = ConstraintSides::row_side(k, false);
+        const double v = upper ? (rv[k] - ubs[k]) - tus[k] : (lbs[k] - rv[k]) - tls[k];
+        if (v == target) {
+          entering = k;
+          break;
         }
-        if (shi > best && !is_active_[ConstraintSides::row_side(k, true)]) {
-          best = shi;
-          best_id = ConstraintSides::row_side(k, true);
+      }
+      const int id = ConstraintSides::row_side(entering, upper);
+      if (!is_active_[id]) {
+        best = score;
+        best_id = id;
+      } else {
+        for (int k = 0; k < m_; ++k) {
+          const double slo = (lbs[k] - rv[k]) - tls[k] - txn;
+          const double shi = (rv[k] - ubs[k]) - tus[k] - txn;
+          if (slo > best && !is_active_[ConstraintSides::row_side(k, false)]) {
+            best = slo;
+            best_id = ConstraintSides::row_side(k, false);
+          }
+          if (shi > best && !is_active_[ConstraintSides::row_side(k, true)]) {
+            best = shi;
+            best_id = ConstraintSides::row_side(k, true);
+          }
         }
       }
     }

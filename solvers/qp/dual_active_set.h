@@ -198,6 +198,7 @@ class DualActiveSet {
   void add_active(int id, double multiplier, bool equality) noexcept;
   void drop_active(int position) noexcept;
   void rotate_columns(int i, double c, double s) noexcept;
+  void reflect_free_columns() noexcept;
   Outcome force_add(int id, bool equality) noexcept;
   Outcome iterate() noexcept;
   int most_violated(bool first_pass) noexcept;
@@ -255,6 +256,7 @@ class DualActiveSet {
   VectorX gd_, xd_;      // dense gradient and iterate (nd)
   VectorX x_;            // n: iterate in original indexing (separable entries live here)
   VectorX d_, z_, r_, u_, grad_;
+  VectorX reflected_;      // n: J2 v, the product of add_active()'s reflection
   int neff_ = 0;           // working dimension
   std::vector<int> wmap_;  // n: working coordinate of a separable variable (-1: not in)
   std::vector<int> wvar_;  // n: original variable of a working coordinate
