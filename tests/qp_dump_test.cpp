@@ -146,6 +146,22 @@ TEST(Problem, ObjectiveAndViolationMatchTheirDefinitions) {
   EXPECT_NEAR(p.linear_violation(x), 0.05, 1e-15);
 }
 
+// The objective reads H's upper triangle, in plain loops up to 16 variables and with Eigen's
+// dot products above: both agree with the definition on a random symmetric H.
+TEST(Problem, ObjectiveMatchesItsDefinitionAtEverySize) {
+  std::srand(7);
+  for (int n : {1, 2, 7, 16, 17, 40}) {
+    Problem p;
+    p.resize(ProblemShape{.n_dq = n, .n_slack = 0, .m_linear = 0, .m_nonlinear = 0});
+    const MatrixX B = MatrixX::Random(n, n);
+    p.H = B * B.transpose();
+    p.g = VectorX::Random(n);
+    const VectorX x = VectorX::Random(n);
+    const double expected = 0.5 * x.dot(p.H * x) + p.g.dot(x);
+    EXPECT_NEAR(p.objective(x), expected, 1e-13 * (1.0 + std::abs(expected))) << "n = " << n;
+  }
+}
+
 // A side at +-kInfinity is no side, however far a'x goes: a row of 6e117 puts a'x at -6e112,
 // "below" the -1e20 sentinel of a one-sided row, and that is still no violation.
 TEST(Problem, ViolationIgnoresInfiniteSidesWhateverTheValue) {

@@ -20,9 +20,24 @@ void Problem::resize(const ProblemShape& new_shape) {
 }
 
 double Problem::objective(const Eigen::Ref<const VectorX>& x) const noexcept {
-  // x'Hx without a temporary vector: sum over the upper triangle.
+  // x'Hx without a temporary vector: sum over the upper triangle. Up to kScalarSize variables as
+  // plain loops: Eigen's vectorised dot costs more in set-up per column than the arithmetic.
+  constexpr Eigen::Index kScalarSize = 16;
+  const Eigen::Index n = H.cols();
   double quadratic = 0.0;
-  for (Eigen::Index j = 0; j < H.cols(); ++j) {
+  if (n <= kScalarSize) {
+    const double* xd = x.data();
+    double linear = 0.0;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const double* hj = H.data() + j * n;
+      double below = 0.0;
+      for (Eigen::Index i = 0; i < j; ++i) below += hj[i] * xd[i];
+      quadratic += xd[j] * (below * 2.0 + hj[j] * xd[j]);
+      linear += g[j] * xd[j];
+    }
+    return 0.5 * quadratic + linear;
+  }
+  for (Eigen::Index j = 0; j < n; ++j) {
     quadratic += x[j] * (H.col(j).head(j).dot(x.head(j)) * 2.0 + H(j, j) * x[j]);
   }
   return 0.5 * quadratic + g.dot(x);

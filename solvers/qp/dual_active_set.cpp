@@ -189,6 +189,11 @@ constexpr int kSmallCholesky = 24;
 // Below this size J = L^-T is formed by back substitution (inverse_transpose_lower()), above it
 // by invert_lower()'s recursive blocks.
 constexpr int kSmallInverse = 24;
+// Up to this many working variables add_active() zeroes d2 by (at most two) plane rotations,
+// which cost less than setting up a reflection there; above it the reflection is faster even
+// where only two or three columns are free (measured on 7 variables: rotations for those cost
+// 4-6 % of the solve).
+constexpr int kMaxRotatedSize = 3;
 // Up to this many dense variables the products J'n and H x are inlined loops (Eigen's
 // out-of-line vectorised dot and matrix-vector product cost more than the arithmetic below it),
 // and the small kernels are instantiated for each size (with_dense_size()).
@@ -607,6 +612,7 @@ double DualActiveSet::add_equality_penalty() noexcept {
 
 DualActiveSet::Factor DualActiveSet::factorise(const Problem& p) noexcept {
   jscale_ = 0.0;
+  jscale_squared_ = 0.0;
   if (nd_ == 0) return Factor::ok;
   auto Ld = L_.topLeftCorner(nd_, nd_);
   const double hmax = load_dense_block(p);
@@ -630,6 +636,7 @@ DualActiveSet::Factor DualActiveSet::factorise(const Problem& p) noexcept {
   if (!(pmin * pmin > 1e2 * kEps * hmax)) return Factor::rounding;
   inv_diag_.head(nd_) = Ld.diagonal().cwiseInverse();
   jscale_ = inv_diag_.head(nd_).maxCoeff();
+  jscale_squared_ = jscale_ > 1e-100 && jscale_ < 1e100 ? jscale_ * jscale_ : -1.0;
   implicit_ = nd_ > opt_.explicit_inverse_max;
   inverse_ready_ = false;  // formed by cold_start() only if the hot start does not settle it
   return Factor::ok;
@@ -723,6 +730,15 @@ void DualActiveSet::activate(int j) noexcept {
   J_(w, w) = 1.0 / sep_sqrt_[j];
 }
 
+// |d2| > kDependence max(|d|, jscale_), from the squares d2sq = |d2|^2 and dsq = |d|^2: without
+// square roots while jscale_ keeps the squares far from overflow and underflow (|d| <= sqrt(n)
+// jscale_ for a unit normal), by them otherwise.
+bool DualActiveSet::exceeds_dependence(double d2sq, double dsq) const noexcept {
+  if (jscale_squared_ >= 0.0)
+    return d2sq > kDependence * kDependence * std::max(dsq, jscale_squared_);
+  return std::sqrt(d2sq) > kDependence * std::max(std::sqrt(dsq), jscale_);
+}
+
 void DualActiveSet::compute_directions(int id) noexcept {
   const bool upper = ConstraintSides::upper(id);
   if (implicit_) {
@@ -786,12 +802,13 @@ void DualActiveSet::compute_directions(int id) noexcept {
   }
   if (!implicit_) {
     const int nfree = neff_ - q_;
-    const double d2 = nfree > 0 ? d_.segment(q_, nfree).norm() : 0.0;
-    const double dn = d_.head(neff_).norm();
+    double d1sq = 0.0, d2sq = 0.0;
+    for (int c = 0; c < q_; ++c) d1sq += d_[c] * d_[c];
+    for (int c = q_; c < neff_; ++c) d2sq += d_[c] * d_[c];
     // Rounding in d = J'n is relative to the size of J (up to 1/min L_ii: an ill-conditioned
     // H, e.g. a joint that moves no task and has only the regularisation), not to |d|: a d2 at
     // that noise level is no direction, and stepping along it produced a zero or negative z'n.
-    dependent_ = !(d2 > kDependence * std::max(dn, jscale_));
+    dependent_ = !exceeds_dependence(d2sq, d1sq + d2sq);
     if (nfree > 0 && neff_ <= kInlineDot) {
       with_dense_size(neff_, [&](auto N) {
         combine_columns<N()>(J_.data(), J_.outerStride(), d_.data(), q_, neff_, z_.data());
@@ -920,8 +937,19 @@ void DualActiveSet::add_active(int id, double multiplier, bool equality) noexcep
   if (implicit_) {  // range space: Q1 gains w / |w|, R the column [d1; |w|]
     J_.col(q_).head(neff_) = ak_.head(neff_) / d2norm_;
     d_[q_] = d2norm_;
-  } else {
+  } else if (neff_ > kMaxRotatedSize) {
     reflect_free_columns();
+  } else {
+    for (int j = neff_ - 1; j > q_; --j) {  // plane rotations from the last column up
+      const double b = d_[j];
+      if (b == 0.0) continue;
+      const double a = d_[j - 1];
+      const double h = std::sqrt(a * a + b * b);
+      const double c = a / h, s = b / h;
+      d_[j - 1] = h;
+      d_[j] = 0.0;
+      rotate_columns(j - 1, c, s);
+    }
   }
   R_.col(q_).head(q_ + 1) = d_.head(q_ + 1);
   act_id_[q_] = id;

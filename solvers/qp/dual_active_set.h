@@ -190,7 +190,8 @@ class DualActiveSet {
   double rhs(int id) const noexcept;         ///< its normalised right-hand side b (n'x >= b)
   void activate(int j) noexcept;             ///< brings separable variable j into the working space
   void compute_directions(int id) noexcept;  ///< d = J'n, z = J2 d2, r = R^-1 d1
-  void range_space_directions() noexcept;    ///< the same with J = T Q1 (implicit mode)
+  bool exceeds_dependence(double d2sq, double dsq) const noexcept;
+  void range_space_directions() noexcept;  ///< the same with J = T Q1 (implicit mode)
   double normal_dot_z(int id) const noexcept;
   /// Entry (k, i) of A's dense block, unnormalised (times row_scale_[k]: the normalised row).
   double dense_a(int k, int i) const noexcept { return ad_[i * ad_stride_ + k]; }
@@ -253,8 +254,9 @@ class DualActiveSet {
   MatrixX scratch_;      // n x n: J = L^-T of the dense block, as cold_start() starts from it
   VectorX inv_diag_;     // nd: 1 / L(i, i), so substitutions multiply
   double jscale_ = 0.0;  // max 1 / L(i, i): the size of J = L^-T, the scale of its rounding
-  VectorX gd_, xd_;      // dense gradient and iterate (nd)
-  VectorX x_;            // n: iterate in original indexing (separable entries live here)
+  double jscale_squared_ = 0.0;  // jscale_^2, or -1 where squares of its size leave the range
+  VectorX gd_, xd_;              // dense gradient and iterate (nd)
+  VectorX x_;                    // n: iterate in original indexing (separable entries live here)
   VectorX d_, z_, r_, u_, grad_;
   VectorX reflected_;      // n: J2 v, the product of add_active()'s reflection
   int neff_ = 0;           // working dimension
