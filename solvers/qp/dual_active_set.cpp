@@ -276,6 +276,22 @@ void solve_upper(const MatrixX& R, int q, double* r) noexcept {
   }
 }
 
+// J2 <- J2 - beta w v' with w = z + sigma J2(:, 0) (J2 = J(0:n, q:q+nfree), column-major with
+// leading dimension ld; w is scratch of n): the reflection of DualActiveSet::add_active().
+template <int N>
+void reflect_columns(double* __restrict J2, Eigen::Index ld, const double* __restrict z,
+                     double sigma, double beta, const double* __restrict v, int n, int nfree,
+                     double* __restrict w) noexcept {
+  const int size = N > 0 ? N : n;
+  for (int r = 0; r < size; ++r) w[r] = z[r] + sigma * J2[r];
+  for (int c = 0; c < nfree; ++c) {
+    if (v[c] == 0.0) continue;  // P leaves the column (d2 is sparse when J is, e.g. diagonal H)
+    double* __restrict jc = J2 + c * ld;
+    const double f = beta * v[c];
+    for (int r = 0; r < size; ++r) jc[r] -= w[r] * f;
+  }
+}
+
 // The lower triangle of D(0:n, 0:n) = S(0:n, 0:n) + shift I (the factorisations read no
 // other entry); returns the largest |D_ii|.
 template <int N>
@@ -916,16 +932,10 @@ void DualActiveSet::reflect_free_columns() noexcept {
   v[0] += sigma;
   const double beta = 1.0 / (sigma * v[0]);
   const Eigen::Index ld = J_.outerStride();
-  double* __restrict w = reflected_.data();
-  double* __restrict J2 = J_.data() + q_ * ld;
-  const double* __restrict z = z_.data();
-  for (int r = 0; r < neff_; ++r) w[r] = z[r] + sigma * J2[r];
-  for (int c = 0; c < nfree; ++c) {
-    if (v[c] == 0.0) continue;  // P leaves the column (d2 is sparse when J is, e.g. diagonal H)
-    double* __restrict jc = J2 + c * ld;
-    const double f = beta * v[c];
-    for (int r = 0; r < neff_; ++r) jc[r] -= w[r] * f;
-  }
+  double* J2 = J_.data() + q_ * ld;
+  with_dense_size(neff_ <= kInlineDot ? neff_ : 0, [&](auto N) {
+    reflect_columns<N()>(J2, ld, z_.data(), sigma, beta, v, neff_, nfree, reflected_.data());
+  });
   v[0] = -sigma;
   for (int c = 1; c < nfree; ++c) v[c] = 0.0;
 }
