@@ -389,17 +389,13 @@ void DualActiveSet::configure(int n, int m) {
   ak_ = VectorX::Zero(n);
   row_scale_ = VectorX::Zero(m);
   row_empty_.assign(static_cast<std::size_t>(m), 0);
-  lbn_ = VectorX::Zero(m);
-  ubn_ = VectorX::Zero(m);
   row_kind_.assign(m, 0);
   bound_kind_.assign(n, 0);
   lbt_ = VectorX::Zero(n);
   ubt_ = VectorX::Zero(n);
   row_value_ = VectorX::Zero(m);
-  lbs_ = VectorX::Zero(m);
-  ubs_ = VectorX::Zero(m);
-  tls_ = VectorX::Zero(m);
-  tus_ = VectorX::Zero(m);
+  lts_ = VectorX::Zero(m);
+  uts_ = VectorX::Zero(m);
   L_ = MatrixX::Zero(n, n);
   J_ = MatrixX::Zero(n, n);
   R_ = MatrixX::Zero(n, n);
@@ -531,8 +527,9 @@ bool DualActiveSet::analyse(const Problem& p) noexcept {
     sep_coef_[j] = sep_row_[j] >= 0 ? A(sep_row_[j], j) * scale[sep_row_[j]] : 0.0;
   }
 
-  // One pass over the rows: kind, normalised bounds, the bounds the scan tests (infinite for
-  // equality and empty rows, which it never picks) and their tolerances.
+  // One pass over the rows: kind and the thresholds the scan tests, the normalised bounds
+  // widened by tolerance * |bound| (infinite for equality and empty rows, which it never picks,
+  // and for infinite sides).
   const double tol = opt_.tolerance;
   int equalities = 0;  // a local: the char stores below may alias a member
   for (int k = 0; k < m_; ++k) {
@@ -542,21 +539,17 @@ bool DualActiveSet::analyse(const Problem& p) noexcept {
       scale[k] = 0.0;
       if ((is_lower_finite(lo) && lo > 0.0) || (is_upper_finite(hi) && hi < 0.0)) return false;
       row_kind_[k] = kSkip;
-      lbs_[k] = -kInf;
-      ubs_[k] = kInf;
-      tls_[k] = tus_[k] = 0.0;
+      lts_[k] = -kInf;
+      uts_[k] = kInf;
       continue;
     }
     const bool lower = is_lower_finite(lo), upper = is_upper_finite(hi);
-    lbn_[k] = lower ? lo * scale[k] : -kInf;
-    ubn_[k] = upper ? hi * scale[k] : kInf;
     const bool equality = lower && lo == hi;
     row_kind_[k] = equality ? kEquality : kNormal;
     equalities += equality ? 1 : 0;
-    lbs_[k] = !equality ? lbn_[k] : -kInf;
-    ubs_[k] = !equality ? ubn_[k] : kInf;
-    tls_[k] = lbs_[k] > -kInf ? tol * std::abs(lbs_[k]) : 0.0;
-    tus_[k] = ubs_[k] < kInf ? tol * std::abs(ubs_[k]) : 0.0;
+    const double lbn = lo * scale[k], ubn = hi * scale[k];
+    lts_[k] = lower && !equality ? lbn - tol * std::abs(lbn) : -kInf;
+    uts_[k] = upper && !equality ? ubn + tol * std::abs(ubn) : kInf;
   }
   equality_rows_ = equalities;
   for (int j = 0; j < n_; ++j) {
@@ -594,8 +587,8 @@ bool DualActiveSet::prepare_equality_penalty(const Problem& p) noexcept {
   for (int k = 0; k < m_; ++k) {
     if (!penalised_row(k)) continue;
     ++count;
-    // rho b a with the normalised row a = A_k row_scale_[k] and bound b = lbn_[k].
-    const double w = rho * lbn_[k] * row_scale_[k];
+    // rho b a with the normalised row a = A_k row_scale_[k] and bound b = lbA_k row_scale_[k].
+    const double w = rho * (p.lbA[k] * row_scale_[k]) * row_scale_[k];
     if (w == 0.0) continue;
     for (int i = 0; i < nd_; ++i) eq_g_[dense_idx_[i]] -= w * dense_a(k, i);
   }
@@ -726,7 +719,10 @@ double DualActiveSet::value(int id) const noexcept {
 double DualActiveSet::rhs(int id) const noexcept {
   if (sides_.is_row(id)) {
     const int k = ConstraintSides::row(id);
-    return ConstraintSides::upper(id) ? -ubn_[k] : lbn_[k];
+    const double b = ConstraintSides::upper(id) ? problem_->ubA[k] : problem_->lbA[k];
+    const double bn = b * row_scale_[k];  // normalised; an infinite side stays infinite
+    const bool finite = ConstraintSides::upper(id) ? is_upper_finite(b) : is_lower_finite(b);
+    return ConstraintSides::upper(id) ? (finite ? -bn : -kInf) : (finite ? bn : -kInf);
   }
   const int j = sides_.variable(id);
   return ConstraintSides::upper(id) ? -problem_->ub[j] : problem_->lb[j];
@@ -1071,7 +1067,7 @@ int DualActiveSet::most_violated(bool first_pass) noexcept {
   double best = 0.0;
   if (m_ > 0) {
     const double* rv = row_value_.data();
-    const double *lbs = lbs_.data(), *ubs = ubs_.data(), *tls = tls_.data(), *tus = tus_.data();
+    const double *lts = lts_.data(), *uts = uts_.data();
     // The two sides' maxima over packed pairs of rows; the row that enters, the first whose
     // value equals its side's maximum (the first maximum wins ties), is looked up only when
     // one does.
@@ -1079,15 +1075,15 @@ int DualActiveSet::most_violated(bool first_pass) noexcept {
     int r = 0;
     for (; r + 2 <= m_; r += 2) {
       const Lanes2 v = load2(rv + r);
-      const Lanes2 slo = (load2(lbs + r) - v) - load2(tls + r);
-      const Lanes2 shi = (v - load2(ubs + r)) - load2(tus + r);
+      const Lanes2 slo = load2(lts + r) - v;
+      const Lanes2 shi = v - load2(uts + r);
       mlo2 = slo > mlo2 ? slo : mlo2;
       mhi2 = shi > mhi2 ? shi : mhi2;
     }
     double mlo = std::max(mlo2[0], mlo2[1]), mhi = std::max(mhi2[0], mhi2[1]);
     if (r < m_) {
-      mlo = std::max(mlo, (lbs[r] - rv[r]) - tls[r]);
-      mhi = std::max(mhi, (rv[r] - ubs[r]) - tus[r]);
+      mlo = std::max(mlo, lts[r] - rv[r]);
+      mhi = std::max(mhi, rv[r] - uts[r]);
     }
     const double lo_score = mlo - txn, hi_score = mhi - txn;
     const double score = std::max(lo_score, hi_score);
@@ -1096,7 +1092,7 @@ int DualActiveSet::most_violated(bool first_pass) noexcept {
       const double target = upper ? mhi : mlo;
       int entering = 0;
       for (int k = 0; k < m_; ++k) {
-        const double v = upper ? (rv[k] - ubs[k]) - tus[k] : (lbs[k] - rv[k]) - tls[k];
+        const double v = upper ? rv[k] - uts[k] : lts[k] - rv[k];
         if (v == target) {
           entering = k;
           break;
@@ -1108,8 +1104,8 @@ int DualActiveSet::most_violated(bool first_pass) noexcept {
         best_id = id;
       } else {
         for (int k = 0; k < m_; ++k) {
-          const double slo = (lbs[k] - rv[k]) - tls[k] - txn;
-          const double shi = (rv[k] - ubs[k]) - tus[k] - txn;
+          const double slo = (lts[k] - rv[k]) - txn;
+          const double shi = (rv[k] - uts[k]) - txn;
           if (slo > best && !is_active_[ConstraintSides::row_side(k, false)]) {
             best = slo;
             best_id = ConstraintSides::row_side(k, false);
@@ -1239,7 +1235,8 @@ bool DualActiveSet::warm_admissible(int id) const noexcept {
   if (sides_.is_row(id)) {
     const int k = ConstraintSides::row(id);
     return row_kind_[k] == kNormal &&
-           (ConstraintSides::upper(id) ? ubn_[k] < kInf : lbn_[k] > -kInf);
+           (ConstraintSides::upper(id) ? is_upper_finite(problem_->ubA[k])
+                                       : is_lower_finite(problem_->lbA[k]));
   }
   const int j = sides_.variable(id);
   return bound_kind_[j] == kNormal &&

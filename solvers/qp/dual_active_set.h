@@ -239,13 +239,12 @@ class DualActiveSet {
   VectorX ak_;                    // n: a normalised row of the dense block (T'n when implicit_)
   VectorX row_scale_;             // m: 1/||row|| (0 for an empty row)
   std::vector<char> row_empty_;   // m: the row has no non-zero entry (analyse())
-  VectorX lbn_, ubn_;             // m: normalised bounds (+-inf kept as +-inf)
   std::vector<char> row_kind_;    // m: Kind of each row
   std::vector<char> bound_kind_;  // n: Kind of each variable's bounds
   VectorX lbt_, ubt_;  // n: bounds as scanned, widened by tolerance * |bound| (infinite if fixed)
   VectorX row_value_;  // m
-  VectorX lbs_, ubs_;  // m: bounds as scanned (infinite for equality and empty rows)
-  VectorX tls_, tus_;  // m: tolerance * |bound|
+  VectorX lts_, uts_;  // m: normalised bounds -+ tolerance * |bound| as scanned (infinite for
+                       // equality and empty rows and infinite sides)
 
   // Factorisation and GI state.
   MatrixX L_;            // n x n: Cholesky factor of H_DD (lower)
