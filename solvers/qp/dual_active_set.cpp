@@ -647,6 +647,9 @@ DualActiveSet::Factor DualActiveSet::factorise(const Problem& p) noexcept {
   jscale_ = inv_diag_.head(nd_).maxCoeff();
   jscale_squared_ = jscale_ > 1e-100 && jscale_ < 1e100 ? jscale_ * jscale_ : -1.0;
   implicit_ = nd_ > opt_.explicit_inverse_max;
+  explicit_at_ = opt_.explicit_after < 0.0
+                     ? std::numeric_limits<int>::max()
+                     : std::max(16, static_cast<int>(opt_.explicit_after * nd_));
   inverse_ready_ = false;  // formed by cold_start() only if the hot start does not settle it
   return Factor::ok;
 }
@@ -749,6 +752,47 @@ bool DualActiveSet::exceeds_dependence(double d2sq, double dsq) const noexcept {
   if (jscale_squared_ >= 0.0)
     return d2sq > kDependence * kDependence * std::max(dsq, jscale_squared_);
   return std::sqrt(d2sq) > kDependence * std::max(std::sqrt(dsq), jscale_);
+}
+
+// Q1 (the first q columns of J_ in the range-space form, orthonormal in working coordinates) is
+// completed to an orthogonal Q = [Q1 Q2] by a Householder QR of Q1 (Q = H_0 ... H_q-1, whose
+// first q columns are Q1 up to sign, so Q1 itself is kept), and J = T Q with T = Leff^-T:
+// the explicit form's J for the same working set, R unchanged (Leff^-1 N = Q1 R either way).
+// O(neff^2 q) for the QR and O(nd^2 neff / 2) for T. scratch_ is the workspace (the range-space
+// form never formed L^-T there).
+void DualActiveSet::form_explicit_j() noexcept {
+  const int n = neff_;
+  auto W = scratch_.topLeftCorner(n, n);
+  W.leftCols(q_) = J_.topLeftCorner(n, q_);
+  double* beta = reflected_.data();
+  for (int k = 0; k < q_; ++k) {
+    auto x = W.col(k).segment(k, n - k);
+    const double norm = x.norm();
+    const double alpha = x[0] >= 0.0 ? -norm : norm;
+    x[0] -= alpha;  // v = x - alpha e1, stored in place of x
+    const double vv = x.squaredNorm();
+    beta[k] = vv > 0.0 ? 2.0 / vv : 0.0;
+    for (int c = k + 1; c < q_; ++c) {
+      auto y = W.col(c).segment(k, n - k);
+      y -= (beta[k] * x.dot(y)) * x;
+    }
+  }
+  // Q2 = the last n - q columns of H_0 ... H_q-1 I, accumulated from the last reflector.
+  J_.block(0, q_, n, n - q_).setZero();
+  for (int c = q_; c < n; ++c) J_(c, c) = 1.0;
+  for (int k = q_ - 1; k >= 0; --k) {
+    const auto x = W.col(k).segment(k, n - k);
+    for (int c = q_; c < n; ++c) {
+      auto y = J_.col(c).segment(k, n - k);
+      y -= (beta[k] * x.dot(y)) * x;
+    }
+  }
+  // J = T Q: the dense rows solve L' X = Q a column at a time (Eigen's matrix solve would
+  // allocate its blocking workspace at these sizes), the separable ones are scaled.
+  const auto Lt = L_.topLeftCorner(nd_, nd_).triangularView<Eigen::Lower>().transpose();
+  for (int c = 0; c < n; ++c) Lt.solveInPlace(J_.col(c).head(nd_));
+  for (int w = nd_; w < n; ++w) J_.row(w).head(n) /= sep_sqrt_[wvar_[w]];
+  implicit_ = false;
 }
 
 void DualActiveSet::compute_directions(int id) noexcept {
@@ -1152,6 +1196,7 @@ int DualActiveSet::most_violated(bool first_pass) noexcept {
 DualActiveSet::Outcome DualActiveSet::iterate() noexcept {
   bool first_pass = true;
   for (;;) {
+    if (implicit_ && iterations_ >= explicit_at_) form_explicit_j();
     const int best_id = most_violated(first_pass);
     first_pass = false;
     if (best_id < 0) return Outcome::ok;

@@ -64,6 +64,11 @@ struct DualActiveSetOptions {
   /// Largest dense block whose J = L^-T is formed explicitly; above it J = L^-T Q is kept as Q
   /// and L^-T applied by triangular solves, saving the n^3/3 flops of the inverse.
   int explicit_inverse_max = 48;
+  /// In the range-space form, the active-set changes after which J = L^-T Q is formed in full
+  /// and the solve continues explicitly, as a multiple of the dense variables (at least 16);
+  /// negative: never. A range-space change costs two triangular solves and Gram-Schmidt
+  /// against the active set, which outgrow the n^3/2 of forming J once many constraints enter.
+  double explicit_after = 0.33;
   /// Most proximal-point outer iterations of one solve with a semidefinite H.
   int max_proximal_iterations = 1000;
 
@@ -94,6 +99,13 @@ struct DualActiveSetOptions {
                           "explicitly; larger blocks keep J = L^-T Q as Q and apply L^-T by "
                           "triangular solves, saving the n^3/3 flops of the inverse",
            .min = 0,
+           .max = 1e6});
+    s.add("explicit_after", &DualActiveSetOptions::explicit_after,
+          {.unit = "1",
+           .description = "above explicit_inverse_max: the active-set changes, as a multiple "
+                          "of the dense variables (at least 16), after which J = L^-T Q is "
+                          "formed in full and the solve continues explicitly; negative: never",
+           .min = -1,
            .max = 1e6});
     s.add("max_proximal_iterations", &DualActiveSetOptions::max_proximal_iterations,
           {.unit = "1",
@@ -190,6 +202,8 @@ class DualActiveSet {
   double rhs(int id) const noexcept;         ///< its normalised right-hand side b (n'x >= b)
   void activate(int j) noexcept;             ///< brings separable variable j into the working space
   void compute_directions(int id) noexcept;  ///< d = J'n, z = J2 d2, r = R^-1 d1
+  /// Leaves the range-space form: J = T [Q1 Q2] from Q1 (Q2 its orthogonal complement).
+  void form_explicit_j() noexcept;
   bool exceeds_dependence(double d2sq, double dsq) const noexcept;
   void range_space_directions() noexcept;  ///< the same with J = T Q1 (implicit mode)
   double normal_dot_z(int id) const noexcept;
@@ -210,6 +224,7 @@ class DualActiveSet {
   DualActiveSetOptions opt_;
   int n_ = 0, m_ = 0;
   int max_iter_ = 0;
+  int explicit_at_ = 0;  // iterations_ at which the range-space form ends (explicit_after)
   int iterations_ = 0;
   const Problem* problem_ = nullptr;  // during solve()
 

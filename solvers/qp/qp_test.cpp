@@ -70,10 +70,12 @@ TEST(Qp, SolveAllocatesNothing) {
                                    make_soft_two_frame(32, 6u), make_chain(100, 32, 7u),
                                    conformance::without_slack_links(make_soft_two_frame(16, 8u))};
   // Semidefinite H: the equality penalty (HS53), the proximal path small, with slacks and
-  // above explicit_inverse_max (ZECEVIC2, QAFIRO, CVXQP1_S).
+  // above explicit_inverse_max (ZECEVIC2, QAFIRO, CVXQP1_S); the range-space form's switch to
+  // an explicit J at up to 230 dense variables (CVXQP1_S, QPCBLEND, QSCAGR7, PRIMALC1).
   for (const auto& c : conformance::maros_meszaros_cases()) {
-    if (c.name == "HS53" || c.name == "ZECEVIC2" || c.name == "QAFIRO" || c.name == "CVXQP1_S")
-      problems.push_back(c.problem);
+    for (const char* name :
+         {"HS53", "ZECEVIC2", "QAFIRO", "CVXQP1_S", "QPCBLEND", "QSCAGR7", "PRIMALC1"})
+      if (c.name == name) problems.push_back(c.problem);
   }
   for (const Problem& p : problems) {
     for (const Json& params : {Json{{"warm_start", true}}, Json{{"warm_start", false}},
@@ -229,7 +231,8 @@ TEST_P(QpMarosMeszaros, SolvesToTheCertifiedReference) {
   PluginRegistry registry;
   for (const Json& params :
        {Json::object(), Json{{"exploit_structure", false}, {"warm_start", false}},
-        Json{{"explicit_inverse_max", 0}}}) {
+        Json{{"explicit_inverse_max", 0}},
+        Json{{"explicit_inverse_max", 0}, {"explicit_after", -1}}, Json{{"explicit_after", -1}}}) {
     SCOPED_TRACE(params.dump());
     auto solver = make_qp(registry, params);
     solver->configure(c.problem.shape);
