@@ -721,11 +721,14 @@ double DualActiveSet::value(int id) const noexcept {
 
 double DualActiveSet::rhs(int id) const noexcept {
   if (sides_.is_row(id)) {
+    // Normalised; an infinite side stays infinite.
     const int k = ConstraintSides::row(id);
-    const double b = ConstraintSides::upper(id) ? problem_->ubA[k] : problem_->lbA[k];
-    const double bn = b * row_scale_[k];  // normalised; an infinite side stays infinite
-    const bool finite = ConstraintSides::upper(id) ? is_upper_finite(b) : is_lower_finite(b);
-    return ConstraintSides::upper(id) ? (finite ? -bn : -kInf) : (finite ? bn : -kInf);
+    if (ConstraintSides::upper(id)) {
+      const double hi = problem_->ubA[k];
+      return is_upper_finite(hi) ? -hi * row_scale_[k] : -kInf;
+    }
+    const double lo = problem_->lbA[k];
+    return is_lower_finite(lo) ? lo * row_scale_[k] : -kInf;
   }
   const int j = sides_.variable(id);
   return ConstraintSides::upper(id) ? -problem_->ub[j] : problem_->lb[j];
