@@ -59,33 +59,57 @@ namespace {
 // (a plain scalar sum may not be reassociated, so it would not vectorise without -ffast-math).
 using Lanes2 = double __attribute__((vector_size(16)));
 
-// Every v[i] is finite. Their sum is finite exactly when every entry is and the sum does not
-// overflow (an infinite entry makes it infinite or NaN, a NaN makes it NaN), so the common case
-// costs one packed add per two entries; a non-finite sum is settled entry by entry.
-bool all_finite(const double* v, Eigen::Index size) noexcept {
+// The sum of v[0, size), packed: a0..a3 and the scalar tail take the entries.
+struct FiniteSum {
   Lanes2 a0 = {0.0, 0.0}, a1 = a0, a2 = a0, a3 = a0;
-  Eigen::Index i = 0;
-  for (; i + 8 <= size; i += 8) {
-    Lanes2 b0, b1, b2, b3;
-    std::memcpy(&b0, v + i, sizeof b0);
-    std::memcpy(&b1, v + i + 2, sizeof b1);
-    std::memcpy(&b2, v + i + 4, sizeof b2);
-    std::memcpy(&b3, v + i + 6, sizeof b3);
-    a0 += b0;
-    a1 += b1;
-    a2 += b2;
-    a3 += b3;
+  double tail = 0.0;
+
+  void add(const double* v, Eigen::Index size) noexcept {
+    Eigen::Index i = 0;
+    for (; i + 8 <= size; i += 8) {
+      Lanes2 b0, b1, b2, b3;
+      std::memcpy(&b0, v + i, sizeof b0);
+      std::memcpy(&b1, v + i + 2, sizeof b1);
+      std::memcpy(&b2, v + i + 4, sizeof b2);
+      std::memcpy(&b3, v + i + 6, sizeof b3);
+      a0 += b0;
+      a1 += b1;
+      a2 += b2;
+      a3 += b3;
+    }
+    for (; i < size; ++i) tail += v[i];
   }
-  const Lanes2 a = (a0 + a1) + (a2 + a3);
-  double sum = a[0] + a[1];
-  for (; i < size; ++i) sum += v[i];
-  if (std::isfinite(sum)) return true;
+  bool finite() const noexcept {
+    const Lanes2 a = (a0 + a1) + (a2 + a3);
+    return std::isfinite((a[0] + a[1]) + tail);
+  }
+};
+
+bool each_finite(const double* v, Eigen::Index size) noexcept {
   for (Eigen::Index k = 0; k < size; ++k)
     if (!std::isfinite(v[k])) return false;
   return true;
 }
 
-bool all_finite(const MatrixX& m) noexcept { return all_finite(m.data(), m.size()); }
+// Every v[i] is finite. Their sum is finite exactly when every entry is and the sum does not
+// overflow (an infinite entry makes it infinite or NaN, a NaN makes it NaN), so the common case
+// costs one packed add per two entries; a non-finite sum is settled entry by entry.
+bool all_finite(const double* v, Eigen::Index size) noexcept {
+  FiniteSum sum;
+  sum.add(v, size);
+  return sum.finite() || each_finite(v, size);
+}
+
+// H, g and A are finite: one sum over the three, as all_finite().
+bool data_finite(const Problem& p) noexcept {
+  FiniteSum sum;
+  sum.add(p.H.data(), p.H.size());
+  sum.add(p.g.data(), p.g.size());
+  sum.add(p.A.data(), p.A.size());
+  return sum.finite() ||
+         (each_finite(p.H.data(), p.H.size()) && each_finite(p.g.data(), p.g.size()) &&
+          each_finite(p.A.data(), p.A.size()));
+}
 
 // Bounds may be infinite but never NaN, and lower must not exceed upper: !(lower <= upper) is
 // true for either of those (a comparison with NaN is false), as a branch-free reduction.
@@ -104,8 +128,7 @@ bool well_formed(const Problem& p, const ProblemShape& shape, Eigen::Index x_siz
   if (p.lb.size() != n || p.ub.size() != n) return false;
   if (static_cast<int>(p.slacks.size()) != shape.n_slack && !p.slacks.empty()) return false;
   if (shape.m_nonlinear > 0 && p.nonlinear == nullptr) return false;
-  return all_finite(p.H) && all_finite(p.g.data(), p.g.size()) && all_finite(p.A) &&
-         bounds_ok(p.lb, p.ub) && bounds_ok(p.lbA, p.ubA);
+  return data_finite(p) && bounds_ok(p.lb, p.ub) && bounds_ok(p.lbA, p.ubA);
 }
 
 }  // namespace
