@@ -78,7 +78,7 @@ void invert_lower(const Eigen::Ref<const MatrixX>& L, Eigen::Ref<MatrixX> X, Eig
 // recursive size.
 template <int N>
 void inverse_transpose_lower(const Eigen::Ref<const MatrixX>& L, Eigen::Ref<MatrixX> J,
-                             const double* inv) noexcept {
+                             const double* __restrict inv) noexcept {
   const Eigen::Index n = N > 0 ? N : L.rows();
   for (Eigen::Index c = 0; c < n; ++c) {
     double* j = &J(0, c);
@@ -86,11 +86,11 @@ void inverse_transpose_lower(const Eigen::Ref<const MatrixX>& L, Eigen::Ref<Matr
     j[c] = 1.0;
   }
   for (Eigen::Index k = 0; k < n; ++k) {
-    double* jk = &J(0, k);
+    double* __restrict jk = &J(0, k);
     for (Eigen::Index r = 0; r <= k; ++r) jk[r] *= inv[k];
-    const double* l = L.data() + k * L.outerStride();
+    const double* __restrict l = L.data() + k * L.outerStride();
     for (Eigen::Index i = k + 1; i < n; ++i) {
-      double* ji = &J(0, i);
+      double* __restrict ji = &J(0, i);
       const double f = l[i];
       for (Eigen::Index r = 0; r <= k; ++r) ji[r] -= f * jk[r];
     }
@@ -251,8 +251,8 @@ void multiply_leading(const MatrixX& H, int n, const Eigen::Ref<const VectorX>& 
 // d[c] = J(0:n, c)' a for c < cols (J column-major with leading dimension ld): J'n over the
 // first n rows (the dense ones, or the whole working space).
 template <int N>
-void dense_dots(const double* J, Eigen::Index ld, const double* a, int n, int cols,
-                double* d) noexcept {
+void dense_dots(const double* __restrict J, Eigen::Index ld, const double* __restrict a, int n,
+                int cols, double* __restrict d) noexcept {
   const int size = N > 0 ? N : n;
   for (int c = 0; c < cols; ++c) {
     const double* jc = J + c * ld;
@@ -311,8 +311,8 @@ double copy_lower(const MatrixX& S, double shift, int n, MatrixX& D) noexcept {
 // z = sum over first <= c < n of J(0:n, c) d[c] (J square, column-major with leading dimension
 // ld): z = J2 d2 over the inactive columns.
 template <int N>
-void combine_columns(const double* J, Eigen::Index ld, const double* d, int first, int n,
-                     double* z) noexcept {
+void combine_columns(const double* __restrict J, Eigen::Index ld, const double* __restrict d,
+                     int first, int n, double* __restrict z) noexcept {
   const int size = N > 0 ? N : n;
   for (int r = 0; r < size; ++r) z[r] = 0.0;
   for (int c = first; c < size; ++c) {
@@ -326,12 +326,12 @@ void combine_columns(const double* J, Eigen::Index ld, const double* d, int firs
 // x = -H^-1 g = -J J' g, with d = J' g. Loops over J's contiguous columns: Eigen's out-of-line
 // triangular products cost more than the arithmetic at these sizes.
 template <int N>
-void start_from_inverse(const MatrixX& S, MatrixX& J, const double* g, int n, double* d,
-                        double* x) noexcept {
+void start_from_inverse(const MatrixX& S, MatrixX& J, const double* __restrict g, int n,
+                        double* __restrict d, double* __restrict x) noexcept {
   const int size = N > 0 ? N : n;
   for (int c = 0; c < size; ++c) {
-    const double* sc = &S(0, c);
-    double* jc = &J(0, c);
+    const double* __restrict sc = &S(0, c);
+    double* __restrict jc = &J(0, c);
     double v = 0.0;
     for (int r = 0; r < size; ++r) jc[r] = sc[r];
     for (int r = 0; r <= c; ++r) v += jc[r] * g[r];
@@ -339,16 +339,17 @@ void start_from_inverse(const MatrixX& S, MatrixX& J, const double* g, int n, do
   }
   for (int r = 0; r < size; ++r) x[r] = 0.0;
   for (int c = 0; c < size; ++c) {
-    const double* jc = &J(0, c);
+    const double* __restrict jc = &J(0, c);
     const double dc = d[c];
     for (int r = 0; r <= c; ++r) x[r] -= jc[r] * dc;
   }
 }
 
-// In-place lower Cholesky factor of the lower triangle of A (left-looking, column by column).
-// Returns -1, or the first column whose pivot is not positive (its value in `pivot_value`).
+// In-place lower Cholesky factor of the lower triangle of A (left-looking, column by column),
+// and inv[c] = 1 / L(c, c). Returns -1, or the first column whose pivot is not positive (its
+// value in `pivot_value`).
 template <int N>
-int small_cholesky(Eigen::Ref<MatrixX> A, double& pivot_value) noexcept {
+int small_cholesky(Eigen::Ref<MatrixX> A, double* __restrict inv, double& pivot_value) noexcept {
   const Eigen::Index n = N > 0 ? N : A.rows();
   for (Eigen::Index c = 0; c < n; ++c) {
     double* col = &A(0, c);
@@ -362,9 +363,10 @@ int small_cholesky(Eigen::Ref<MatrixX> A, double& pivot_value) noexcept {
       return static_cast<int>(c);
     }
     const double pivot = std::sqrt(col[c]);
-    const double inv = 1.0 / pivot;
+    const double scale = 1.0 / pivot;
     col[c] = pivot;
-    for (Eigen::Index r = c + 1; r < n; ++r) col[r] *= inv;
+    inv[c] = scale;
+    for (Eigen::Index r = c + 1; r < n; ++r) col[r] *= scale;
   }
   return -1;
 }
@@ -388,7 +390,6 @@ void DualActiveSet::configure(int n, int m) {
   Ad_.setZero(m, n);
   ak_ = VectorX::Zero(n);
   row_scale_ = VectorX::Zero(m);
-  row_empty_.assign(static_cast<std::size_t>(m), 0);
   row_kind_.assign(m, 0);
   bound_kind_.assign(n, 0);
   lbt_ = VectorX::Zero(n);
@@ -511,17 +512,18 @@ bool DualActiveSet::analyse(const Problem& p) noexcept {
   }
   ad_stride_ = dense_prefix_ ? A.outerStride() : Ad_.outerStride();
 
-  // Squared row norms over all columns.
-  auto scale = row_scale_.head(m_);
-  row_squared_norms(ad_, ad_stride_, nd_, m_, scale.data());
+  // Squared row norms over all columns, in lts_ until the pass over the rows below replaces
+  // them with the thresholds.
+  auto squared_norm = lts_.head(m_);
+  row_squared_norms(ad_, ad_stride_, nd_, m_, squared_norm.data());
   for (int s = 0; s < n_sep_; ++s) {
     const int j = sep_list_[s];
-    if (sep_row_[j] >= 0) scale[sep_row_[j]] += A(sep_row_[j], j) * A(sep_row_[j], j);
+    if (sep_row_[j] >= 0) squared_norm[sep_row_[j]] += A(sep_row_[j], j) * A(sep_row_[j], j);
   }
   // 1/sqrt over the whole vector with packed square roots and divisions (a select would
   // compile to one scalar sqrt and division per row); empty rows go back to 0 below.
-  for (int k = 0; k < m_; ++k) row_empty_[static_cast<std::size_t>(k)] = scale[k] == 0.0;
-  scale = scale.array().max(std::numeric_limits<double>::min()).sqrt().inverse();
+  auto scale = row_scale_.head(m_);
+  scale = squared_norm.array().max(std::numeric_limits<double>::min()).sqrt().inverse();
   for (int s = 0; s < n_sep_; ++s) {
     const int j = sep_list_[s];
     sep_coef_[j] = sep_row_[j] >= 0 ? A(sep_row_[j], j) * scale[sep_row_[j]] : 0.0;
@@ -529,37 +531,44 @@ bool DualActiveSet::analyse(const Problem& p) noexcept {
 
   // One pass over the rows: kind and the thresholds the scan tests, the normalised bounds
   // widened by tolerance * |bound| (infinite for equality and empty rows, which it never picks,
-  // and for infinite sides).
+  // and for infinite sides). The arrays through local pointers: a char store may alias any
+  // object, so the members' data pointers would be reloaded after every kind stored.
   const double tol = opt_.tolerance;
-  int equalities = 0;  // a local: the char stores below may alias a member
+  const double *lba = p.lbA.data(), *uba = p.ubA.data();
+  double *row_scale = scale.data(), *lts = lts_.data(), *uts = uts_.data();
+  char* row_kind = row_kind_.data();
+  int equalities = 0;
   for (int k = 0; k < m_; ++k) {
-    const double lo = p.lbA[k], hi = p.ubA[k];
+    const double lo = lba[k], hi = uba[k];
     if (lo >= kInfinity || hi <= -kInfinity) return false;
-    if (row_empty_[static_cast<std::size_t>(k)]) {  // 0 = a'x for every x
-      scale[k] = 0.0;
+    if (lts[k] == 0.0) {  // the squared norm (still in lts_): 0 = a'x for every x
+      row_scale[k] = 0.0;
       if ((is_lower_finite(lo) && lo > 0.0) || (is_upper_finite(hi) && hi < 0.0)) return false;
-      row_kind_[k] = kSkip;
-      lts_[k] = -kInf;
-      uts_[k] = kInf;
+      row_kind[k] = kSkip;
+      lts[k] = -kInf;
+      uts[k] = kInf;
       continue;
     }
     const bool lower = is_lower_finite(lo), upper = is_upper_finite(hi);
     const bool equality = lower && lo == hi;
-    row_kind_[k] = equality ? kEquality : kNormal;
+    row_kind[k] = equality ? kEquality : kNormal;
     equalities += equality ? 1 : 0;
-    const double lbn = lo * scale[k], ubn = hi * scale[k];
-    lts_[k] = lower && !equality ? lbn - tol * std::abs(lbn) : -kInf;
-    uts_[k] = upper && !equality ? ubn + tol * std::abs(ubn) : kInf;
+    const double lbn = lo * row_scale[k], ubn = hi * row_scale[k];
+    lts[k] = lower && !equality ? lbn - tol * std::abs(lbn) : -kInf;
+    uts[k] = upper && !equality ? ubn + tol * std::abs(ubn) : kInf;
   }
   equality_rows_ = equalities;
+  const double *lb = p.lb.data(), *ub = p.ub.data();
+  double *lbt = lbt_.data(), *ubt = ubt_.data();
+  char* bound_kind = bound_kind_.data();
   for (int j = 0; j < n_; ++j) {
-    const double lo = p.lb[j], hi = p.ub[j];
+    const double lo = lb[j], hi = ub[j];
     if (lo >= kInfinity || hi <= -kInfinity) return false;
-    bound_kind_[j] = (is_lower_finite(lo) && lo == hi) ? kEquality : kNormal;
-    equalities += bound_kind_[j] == kEquality ? 1 : 0;
-    const bool scanned = bound_kind_[j] == kNormal;
-    lbt_[j] = scanned && is_lower_finite(lo) ? lo - tol * std::abs(lo) : -kInf;
-    ubt_[j] = scanned && is_upper_finite(hi) ? hi + tol * std::abs(hi) : kInf;
+    const bool fixed = is_lower_finite(lo) && lo == hi;
+    bound_kind[j] = fixed ? kEquality : kNormal;
+    equalities += fixed ? 1 : 0;
+    lbt[j] = !fixed && is_lower_finite(lo) ? lo - tol * std::abs(lo) : -kInf;
+    ubt[j] = !fixed && is_upper_finite(hi) ? hi + tol * std::abs(hi) : kInf;
   }
   equality_count_ = equalities;
   return true;
@@ -627,8 +636,8 @@ DualActiveSet::Factor DualActiveSet::factorise(const Problem& p) noexcept {
   const double hmax = load_dense_block(p);
   failed_pivot_ = -1;
   if (nd_ <= kSmallCholesky) {
-    failed_pivot_ =
-        with_dense_size(nd_, [&](auto N) { return small_cholesky<N()>(Ld, failed_value_); });
+    failed_pivot_ = with_dense_size(
+        nd_, [&](auto N) { return small_cholesky<N()>(Ld, inv_diag_.data(), failed_value_); });
     if (failed_pivot_ >= 0) return Factor::not_positive;
   } else {
     Eigen::Ref<MatrixX> Lr(Ld);
@@ -636,14 +645,14 @@ DualActiveSet::Factor DualActiveSet::factorise(const Problem& p) noexcept {
     if (llt.info() != Eigen::Success) {
       // Failure path only: the left-looking factorisation of a fresh copy finds which pivot.
       load_dense_block(p);
-      failed_pivot_ = small_cholesky<0>(Ld, failed_value_);
+      failed_pivot_ = small_cholesky<0>(Ld, inv_diag_.data(), failed_value_);
       return Factor::not_positive;
     }
+    inv_diag_.head(nd_) = Ld.diagonal().cwiseInverse();
   }
   // Strict convexity, relative to the scale of H: the smallest pivot must not be rounding noise.
   const double pmin = Ld.diagonal().minCoeff();
   if (!(pmin * pmin > 1e2 * kEps * hmax)) return Factor::rounding;
-  inv_diag_.head(nd_) = Ld.diagonal().cwiseInverse();
   jscale_ = inv_diag_.head(nd_).maxCoeff();
   jscale_squared_ = jscale_ > 1e-100 && jscale_ < 1e100 ? jscale_ * jscale_ : -1.0;
   implicit_ = nd_ > opt_.explicit_inverse_max;

@@ -253,7 +253,6 @@ class DualActiveSet {
   Eigen::Index ad_stride_ = 0;    // its column stride
   VectorX ak_;                    // n: a normalised row of the dense block (T'n when implicit_)
   VectorX row_scale_;             // m: 1/||row|| (0 for an empty row)
-  std::vector<char> row_empty_;   // m: the row has no non-zero entry (analyse())
   std::vector<char> row_kind_;    // m: Kind of each row
   std::vector<char> bound_kind_;  // n: Kind of each variable's bounds
   VectorX lbt_, ubt_;  // n: bounds as scanned, widened by tolerance * |bound| (infinite if fixed)
