@@ -105,6 +105,16 @@ bool all_zero(const double* v, Eigen::Index size) noexcept {
   return (bits << 1) == 0;
 }
 
+// The row loops below are compiled twice on x86-64 with GCC or Clang: for the baseline ISA and,
+// chosen at load time when the processor has it, for AVX2 (the same operations in VEX encoding:
+// three-operand forms and loads folded into the arithmetic, a third fewer instructions; no FMA,
+// so every sum is rounded as in the baseline clone).
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define VFKIT_QP_AVX2_CLONE __attribute__((target_clones("avx2", "default")))
+#else
+#define VFKIT_QP_AVX2_CLONE
+#endif
+
 // Two doubles in one SSE register (GCC vector extension): the row loops below run over pairs of
 // rows, one packed multiply and add per pair, with each row's sum formed in the same order as a
 // scalar loop's (the same rounding).
@@ -118,10 +128,12 @@ Lanes2 load2(const double* p) noexcept {
 
 void store2(double* p, Lanes2 v) noexcept { std::memcpy(p, &v, sizeof v); }
 
-// y[k] = scale[k] * sum_i A(k, i) x[i] for k < m (A column-major, leading dimension lda), eight
-// rows at a time in registers: one store per row instead of one per row and column.
-void scaled_products(const double* A, Eigen::Index lda, const double* x, int n, const double* scale,
-                     int m, double* y) noexcept {
+// y[k] = scale[k] * sum_i A(k, i) x[i] for the rows k < m - m % 8 (A column-major, leading
+// dimension lda), eight rows at a time in registers: one store per row instead of one per row
+// and column. Returns the number of rows done.
+VFKIT_QP_AVX2_CLONE
+int scaled_product_blocks(const double* A, Eigen::Index lda, const double* x, int n,
+                          const double* scale, int m, double* y) noexcept {
   int k = 0;
   for (; k + 8 <= m; k += 8) {
     Lanes2 r0 = {0.0, 0.0}, r1 = r0, r2 = r0, r3 = r0;
@@ -138,6 +150,14 @@ void scaled_products(const double* A, Eigen::Index lda, const double* x, int n, 
     store2(y + k + 4, r2 * load2(scale + k + 4));
     store2(y + k + 6, r3 * load2(scale + k + 6));
   }
+  return k;
+}
+
+// y[k] = scale[k] * sum_i A(k, i) x[i] for k < m: the blocks of eight rows, then pairs and a
+// last row inline (a problem with fewer than eight rows makes no call).
+void scaled_products(const double* A, Eigen::Index lda, const double* x, int n, const double* scale,
+                     int m, double* y) noexcept {
+  int k = m >= 8 ? scaled_product_blocks(A, lda, x, n, scale, m, y) : 0;
   for (; k + 2 <= m; k += 2) {
     Lanes2 r0 = {0.0, 0.0};
     for (int i = 0; i < n; ++i) r0 += load2(A + i * lda + k) * Lanes2{x[i], x[i]};
@@ -150,8 +170,9 @@ void scaled_products(const double* A, Eigen::Index lda, const double* x, int n, 
   }
 }
 
-// y[k] = sum_i A(k, i)^2 for k < m (A column-major, leading dimension lda), as scaled_products().
-void row_squared_norms(const double* A, Eigen::Index lda, int n, int m, double* y) noexcept {
+// y[k] = sum_i A(k, i)^2 for the rows k < m - m % 8, as scaled_product_blocks().
+VFKIT_QP_AVX2_CLONE
+int squared_norm_blocks(const double* A, Eigen::Index lda, int n, int m, double* y) noexcept {
   int k = 0;
   for (; k + 8 <= m; k += 8) {
     Lanes2 r0 = {0.0, 0.0}, r1 = r0, r2 = r0, r3 = r0;
@@ -168,6 +189,12 @@ void row_squared_norms(const double* A, Eigen::Index lda, int n, int m, double* 
     store2(y + k + 4, r2);
     store2(y + k + 6, r3);
   }
+  return k;
+}
+
+// y[k] = sum_i A(k, i)^2 for k < m, as scaled_products().
+void row_squared_norms(const double* A, Eigen::Index lda, int n, int m, double* y) noexcept {
+  int k = m >= 8 ? squared_norm_blocks(A, lda, n, m, y) : 0;
   for (; k + 2 <= m; k += 2) {
     Lanes2 r0 = {0.0, 0.0};
     for (int i = 0; i < n; ++i) {
