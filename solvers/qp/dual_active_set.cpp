@@ -85,10 +85,12 @@ void inverse_transpose_lower(const Eigen::Ref<const MatrixX>& L, Eigen::Ref<Matr
     for (Eigen::Index r = 0; r < n; ++r) j[r] = 0.0;
     j[c] = 1.0;
   }
+#pragma GCC unroll 8
   for (Eigen::Index k = 0; k < n; ++k) {
     double* __restrict jk = &J(0, k);
     for (Eigen::Index r = 0; r <= k; ++r) jk[r] *= inv[k];
     const double* __restrict l = L.data() + k * L.outerStride();
+#pragma GCC unroll 8
     for (Eigen::Index i = k + 1; i < n; ++i) {
       double* __restrict ji = &J(0, i);
       const double f = l[i];
@@ -229,7 +231,10 @@ constexpr int kInlineDot = 8;
 // Calls kernel(std::integral_constant<int, N>()) with N = n for 1 <= n <= kInlineDot, else with
 // N = 0: a kernel templated on N reads its size as the constant N when N > 0, so its loops of
 // 2-8 trips are unrolled at compile time (with run-time trip counts the loop control and the
-// vectorised loops' entry and exit code cost as much as the arithmetic).
+// vectorised loops' entry and exit code cost as much as the arithmetic). The triangular
+// kernels (the copy of H's lower triangle, its Cholesky factor, J = L^-T, the unconstrained
+// minimiser) also unroll their loop over columns (`#pragma GCC unroll 8`): the inner loops'
+// trip counts, which depend on the column, then become constants too.
 template <class Kernel>
 decltype(auto) with_dense_size(int n, Kernel&& kernel) {
   switch (n) {
@@ -325,6 +330,7 @@ template <int N>
 double copy_lower(const MatrixX& S, double shift, int n, MatrixX& D) noexcept {
   const int size = N > 0 ? N : n;
   double dmax = 0.0;
+#pragma GCC unroll 8
   for (int c = 0; c < size; ++c) {
     const double* sc = &S(0, c);
     double* dc = &D(0, c);
@@ -356,6 +362,7 @@ template <int N>
 void start_from_inverse(const MatrixX& S, MatrixX& J, const double* __restrict g, int n,
                         double* __restrict d, double* __restrict x) noexcept {
   const int size = N > 0 ? N : n;
+#pragma GCC unroll 8
   for (int c = 0; c < size; ++c) {
     const double* __restrict sc = &S(0, c);
     double* __restrict jc = &J(0, c);
@@ -365,6 +372,7 @@ void start_from_inverse(const MatrixX& S, MatrixX& J, const double* __restrict g
     d[c] = v;
   }
   for (int r = 0; r < size; ++r) x[r] = 0.0;
+#pragma GCC unroll 8
   for (int c = 0; c < size; ++c) {
     const double* __restrict jc = &J(0, c);
     const double dc = d[c];
@@ -378,6 +386,7 @@ void start_from_inverse(const MatrixX& S, MatrixX& J, const double* __restrict g
 template <int N>
 int small_cholesky(Eigen::Ref<MatrixX> A, double* __restrict inv, double& pivot_value) noexcept {
   const Eigen::Index n = N > 0 ? N : A.rows();
+#pragma GCC unroll 8
   for (Eigen::Index c = 0; c < n; ++c) {
     double* col = &A(0, c);
     for (Eigen::Index k = 0; k < c; ++k) {
