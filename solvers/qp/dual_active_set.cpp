@@ -382,27 +382,45 @@ void start_from_inverse(const MatrixX& S, MatrixX& J, const double* __restrict g
 
 // In-place lower Cholesky factor of the lower triangle of A (left-looking, column by column),
 // and inv[c] = 1 / L(c, c). Returns -1, or the first column whose pivot is not positive (its
-// value in `pivot_value`).
+// value in `pivot_value`). At a compile-time size in the order of L D L': column c is reduced
+// with the unscaled columns W(:, k) = L(:, k) L(k, k), A(r, c) -= (W(c, k) / d_k) W(r, k) with
+// the pivots d_k = L(k, k)^2, so each column waits for one division, not a square root and a
+// division; the roots and the scaling L(:, c) = W(:, c) / sqrt(d_c) follow, independent of one
+// another.
 template <int N>
 int small_cholesky(Eigen::Ref<MatrixX> A, double* __restrict inv, double& pivot_value) noexcept {
   const Eigen::Index n = N > 0 ? N : A.rows();
+  constexpr bool deferred_roots = N > 0;
 #pragma GCC unroll 8
   for (Eigen::Index c = 0; c < n; ++c) {
     double* col = &A(0, c);
     for (Eigen::Index k = 0; k < c; ++k) {
       const double* ck = &A(0, k);
-      const double f = ck[c];
+      const double f = deferred_roots ? ck[c] * inv[k] : ck[c];  // L(c, k) (in the scaled order)
       for (Eigen::Index r = c; r < n; ++r) col[r] -= f * ck[r];
     }
     if (!(col[c] > 0.0)) {
       pivot_value = col[c];
       return static_cast<int>(c);
     }
-    const double pivot = std::sqrt(col[c]);
-    const double scale = 1.0 / pivot;
-    col[c] = pivot;
-    inv[c] = scale;
-    for (Eigen::Index r = c + 1; r < n; ++r) col[r] *= scale;
+    if constexpr (deferred_roots) {
+      inv[c] = 1.0 / col[c];
+    } else {
+      const double pivot = std::sqrt(col[c]);
+      inv[c] = 1.0 / pivot;
+      col[c] = pivot;
+      for (Eigen::Index r = c + 1; r < n; ++r) col[r] *= inv[c];
+    }
+  }
+  if constexpr (deferred_roots) {
+#pragma GCC unroll 8
+    for (Eigen::Index c = 0; c < n; ++c) {
+      double* col = &A(0, c);
+      const double pivot = std::sqrt(col[c]);
+      inv[c] = 1.0 / pivot;
+      col[c] = pivot;
+      for (Eigen::Index r = c + 1; r < n; ++r) col[r] *= inv[c];
+    }
   }
   return -1;
 }
