@@ -295,15 +295,17 @@ void dense_dots(const double* __restrict J, Eigen::Index ld, const double* __res
 }
 
 // r(0:q) = R(0:q, 0:q)^-1 r(0:q) for upper-triangular R (column-major), by columns from the
-// last; inlined up to kInlineDot (Eigen's out-of-line triangular solve costs more below it).
-void solve_upper(const MatrixX& R, int q, double* r) noexcept {
+// last, with inv[j] = 1 / R(j, j) (a multiplication on the chain from one column to the next
+// instead of a division); inlined up to kInlineDot (Eigen's out-of-line triangular solve costs
+// more below it).
+void solve_upper(const MatrixX& R, const double* inv, int q, double* r) noexcept {
   if (q > kInlineDot) {
     R.topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(Eigen::Map<VectorX>(r, q));
     return;
   }
   for (int j = q - 1; j >= 0; --j) {
     const double* rj = &R(0, j);
-    const double v = r[j] /= rj[j];
+    const double v = r[j] *= inv[j];
     for (int i = 0; i < j; ++i) r[i] -= rj[i] * v;
   }
 }
@@ -454,6 +456,7 @@ void DualActiveSet::configure(int n, int m) {
   L_ = MatrixX::Zero(n, n);
   J_ = MatrixX::Zero(n, n);
   R_ = MatrixX::Zero(n, n);
+  r_inv_diag_ = VectorX::Zero(n);
   scratch_ = MatrixX::Zero(n, n);
   inv_diag_ = VectorX::Zero(n);
   gd_ = VectorX::Zero(n);
@@ -945,7 +948,7 @@ void DualActiveSet::compute_directions(int id) noexcept {
   }
   if (q_ > 0) {
     r_.head(q_) = d_.head(q_);
-    solve_upper(R_, q_, r_.data());
+    solve_upper(R_, r_inv_diag_.data(), q_, r_.data());
   }
   ztn_ = normal_dot_z(id);
   // z'n = |d2|^2 > 0 in exact arithmetic; a non-positive value is rounding: no primal step.
@@ -1068,6 +1071,7 @@ void DualActiveSet::add_active(int id, double multiplier, bool equality) noexcep
     }
   }
   R_.col(q_).head(q_ + 1) = d_.head(q_ + 1);
+  r_inv_diag_[q_] = 1.0 / d_[q_];
   act_id_[q_] = id;
   act_eq_[q_] = equality ? 1 : 0;
   u_[q_] = multiplier;
@@ -1100,6 +1104,8 @@ void DualActiveSet::drop_active(int position) noexcept {
     }
     rotate_columns(i, c, s);
   }
+  // The columns from `position` on hold new diagonals (an entry above the old one, rotated).
+  for (int i = position; i < q_; ++i) r_inv_diag_[i] = 1.0 / R_(i, i);
 }
 
 double DualActiveSet::x_norm() const noexcept {
@@ -1769,7 +1775,7 @@ DualActiveSet::Outcome DualActiveSet::continue_proximal(const VectorX& g) noexce
   }
   if (q_ > 0) {
     r_.head(q_) = d_.head(q_);
-    solve_upper(R_, q_, r_.data());
+    solve_upper(R_, r_inv_diag_.data(), q_, r_.data());
     u_.head(q_) += r_.head(q_);
   }
   step_primal(-1.0);

@@ -264,6 +264,7 @@ class DualActiveSet {
   MatrixX L_;            // n x n: Cholesky factor of H_DD (lower)
   MatrixX J_;            // n x n: J = L^-T Q over the working coordinates
   MatrixX R_;            // n x n: upper triangular
+  VectorX r_inv_diag_;   // n: 1 / R(i, i) for i < q_ (add_active(), drop_active())
   MatrixX scratch_;      // n x n: J = L^-T of the dense block, as cold_start() starts from it
   VectorX inv_diag_;     // nd: 1 / L(i, i), so substitutions multiply
   double jscale_ = 0.0;  // max 1 / L(i, i): the size of J = L^-T, the scale of its rounding
