@@ -109,8 +109,8 @@ bool all_zero(const double* v, Eigen::Index size) noexcept {
 
 // The row loops below are compiled twice on x86-64 with GCC or Clang: for the baseline ISA and,
 // chosen at load time when the processor has it, for AVX2 (the same operations in VEX encoding:
-// three-operand forms and loads folded into the arithmetic, a third fewer instructions; no FMA,
-// so every sum is rounded as in the baseline clone).
+// three-operand forms and loads folded into the arithmetic, a quarter fewer instructions in the
+// loop; no FMA, so every sum is rounded as in the baseline clone).
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define VFKIT_QP_AVX2_CLONE __attribute__((target_clones("avx2", "default")))
 #else
@@ -398,7 +398,8 @@ int small_cholesky(Eigen::Ref<MatrixX> A, double* __restrict inv, double& pivot_
     double* col = &A(0, c);
     for (Eigen::Index k = 0; k < c; ++k) {
       const double* ck = &A(0, k);
-      const double f = deferred_roots ? ck[c] * inv[k] : ck[c];  // L(c, k) (in the scaled order)
+      // W(c, k) / d_k (inv[k] holds 1 / d_k until the last pass), or L(c, k) itself
+      const double f = deferred_roots ? ck[c] * inv[k] : ck[c];
       for (Eigen::Index r = c; r < n; ++r) col[r] -= f * ck[r];
     }
     if (!(col[c] > 0.0)) {
