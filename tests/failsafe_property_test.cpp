@@ -255,7 +255,10 @@ TEST(FailSafeProperty, LinearFormWithLsiNeverCrossesAHardBoundOnTheTrueKinematic
   (void)run("lsi", "linear", 800, 50, 12);
 }
 TEST(FailSafeProperty, NonlinearFormWithSqpNeverCrossesAHardBoundOnTheTrueKinematics) {
-  (void)run("sqp", "nonlinear", 400, 50, 13);
+  Stats stats = run("sqp", "nonlinear", 400, 50, 13);
+  // A warm solve the KKT check refuses is retried cold (solvers/sqp/README.md, cold retry):
+  // without it 0.41 % of these cycles held the robot (82 of 20000), with it 0.07 %.
+  EXPECT_LE(stats.statuses["solver_failure"], stats.cycles / 500);
 }
 // Ipopt takes tens of milliseconds per cycle here (it is not a 1 kHz solver): 500 cycles of
 // each form, on the same robots and fixtures.

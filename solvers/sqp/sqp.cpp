@@ -124,28 +124,56 @@ SolveInfo SqpSolver::do_solve(const Problem& problem, Eigen::Ref<VectorX> x) noe
     info.status = trivial_status(problem);
     return info;
   }
-  if (!params_.warm_start || !warm_) {
-    x.head(n_dq_).setZero();
-    lambda_nl_.setZero();
-  }
-  clamp_to_bounds(problem, x);
-  set_optimal_slacks(problem, x);
-  if (numerical_failure_) {
+  constexpr const char* kSlackFailure = "a slack's optimal value was not finite";
+  const bool warm = params_.warm_start && warm_;
+  if (!start_point(problem, x, !warm)) {
     info.status = SolverStatus::numerical_error;
-    info.reason = "a slack's optimal value was not finite";
+    info.reason = kSlackFailure;
     return info;
   }
-  // Each pass runs SLSQP from x with the change of variables built from the best estimate
-  // of the Lagrangian's Hessian; a pass whose result fails the KKT check is followed by
-  // one that starts there with the multipliers it revealed (README: passes).
-  for (int pass = 0; pass < params_.max_passes; ++pass) {
-    info.status = run_pass(problem, x, info.kkt_residual);
-    if (info.status != SolverStatus::numerical_error || numerical_failure_ || capped_) break;
+  info.status = run_passes(problem, x, info.kkt_residual);
+  // A warm start (the last cycle's x and multipliers, and the change of variables built from
+  // them) can lead SLSQP to a point where the KKT check fails on every pass while a start from
+  // dq = 0 converges (at degenerate vertices of the nonlinear form): that failure is retried
+  // once cold, within the same iteration and time caps.
+  if (warm && info.status == SolverStatus::numerical_error && !numerical_failure_ && !capped_) {
+    reason_ = nullptr;
+    if (!start_point(problem, x, true)) {
+      info.status = SolverStatus::numerical_error;
+      info.reason = kSlackFailure;
+      return info;
+    }
+    info.status = run_passes(problem, x, info.kkt_residual);
   }
   info.iterations = iterations_done_;
   if (info.status != SolverStatus::optimal) info.reason = reason_;
   warm_ = true;
   return info;
+}
+
+// The start of a solve: x as given (a warm start) or dq = 0 and no multipliers (`cold`), within
+// the bounds, with each slack at its optimal value. False if a slack's value is not finite.
+bool SqpSolver::start_point(const Problem& problem, Eigen::Ref<VectorX> x, bool cold) noexcept {
+  if (cold) {
+    x.head(n_dq_).setZero();
+    lambda_nl_.setZero();
+  }
+  clamp_to_bounds(problem, x);
+  set_optimal_slacks(problem, x);
+  return !numerical_failure_;
+}
+
+// Each pass runs SLSQP from x with the change of variables built from the best estimate of the
+// Lagrangian's Hessian; a pass whose result fails the KKT check is followed by one that starts
+// there with the multipliers it revealed (README: passes).
+SolverStatus SqpSolver::run_passes(const Problem& problem, Eigen::Ref<VectorX> x,
+                                   double& kkt_residual) noexcept {
+  SolverStatus status = SolverStatus::numerical_error;
+  for (int pass = 0; pass < params_.max_passes; ++pass) {
+    status = run_pass(problem, x, kkt_residual);
+    if (status != SolverStatus::numerical_error || numerical_failure_ || capped_) break;
+  }
+  return status;
 }
 
 SolverStatus SqpSolver::run_pass(const Problem& problem, Eigen::Ref<VectorX> x,

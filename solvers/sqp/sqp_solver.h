@@ -114,6 +114,9 @@ class SqpSolver final : public Solver {
   enum class Preconditioning { cholesky, diagonal, none };
   void do_configure(const ProblemShape& shape) override;
   SolveInfo do_solve(const Problem& problem, Eigen::Ref<VectorX> x) noexcept override;
+  bool start_point(const Problem& problem, Eigen::Ref<VectorX> x, bool cold) noexcept;
+  SolverStatus run_passes(const Problem& problem, Eigen::Ref<VectorX> x,
+                          double& kkt_residual) noexcept;
   SolverStatus run_pass(const Problem& problem, Eigen::Ref<VectorX> x,
                         double& kkt_residual) noexcept;
 
