@@ -124,26 +124,21 @@ SolveInfo SqpSolver::do_solve(const Problem& problem, Eigen::Ref<VectorX> x) noe
     info.status = trivial_status(problem);
     return info;
   }
-  constexpr const char* kSlackFailure = "a slack's optimal value was not finite";
-  const bool warm = params_.warm_start && warm_;
-  if (!start_point(problem, x, !warm)) {
-    info.status = SolverStatus::numerical_error;
-    info.reason = kSlackFailure;
-    return info;
-  }
-  info.status = run_passes(problem, x, info.kkt_residual);
   // A warm start (the last cycle's x and multipliers, and the change of variables built from
   // them) can lead SLSQP to a point where the KKT check fails on every pass while a start from
   // dq = 0 converges (at degenerate vertices of the nonlinear form): that failure is retried
   // once cold, within the same iteration and time caps.
-  if (warm && info.status == SolverStatus::numerical_error && !numerical_failure_ && !capped_) {
-    reason_ = nullptr;
-    if (!start_point(problem, x, true)) {
+  for (bool cold = !(params_.warm_start && warm_);; cold = true) {
+    if (!start_point(problem, x, cold)) {
       info.status = SolverStatus::numerical_error;
-      info.reason = kSlackFailure;
+      info.reason = "a slack's optimal value was not finite";
       return info;
     }
     info.status = run_passes(problem, x, info.kkt_residual);
+    if (cold || info.status != SolverStatus::numerical_error || numerical_failure_ || capped_) {
+      break;
+    }
+    reason_ = nullptr;
   }
   info.iterations = iterations_done_;
   if (info.status != SolverStatus::optimal) info.reason = reason_;
